@@ -1,0 +1,130 @@
+"""Per-leg buffers of elevation angles for the planar rewards (SPEC 1.3).
+
+The environment calls :meth:`PlanarAccumulator.append` once per control step
+with both legs' angles, and :meth:`PlanarAccumulator.close_cycle` when a leg's
+heel lands; that fits the leg's buffer, returns the reward, and clears it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from planargait.errors import unknown_name
+from planargait.gait.pca import pca
+from planargait.gait.plane import check_angle_unit, eps_in_unit, fit_plane, planar_reward
+from planargait.errors import DegenerateDataError
+
+MEASURES = ("eps", "pv3")
+
+
+@dataclass(frozen=True)
+class CycleScore:
+    """What :meth:`PlanarAccumulator.close_cycle` measured on one buffer.
+
+    ``eps`` is in the accumulator's unit squared; ``pv3`` in percent. A measure
+    that was not computed, or a buffer shorter than the minimum, gives NaN.
+    """
+
+    reward: float
+    n: int
+    eps: float = float("nan")
+    pv3: float = float("nan")
+
+
+class PlanarAccumulator:
+    """Buffers of (thigh, shank, foot) elevation angles, one per leg.
+
+    Args:
+        n_legs: number of legs (2 for the walker).
+        measure: ``"eps"`` (the paper: least-squares plane by LU, r_planar of the
+            residual) or ``"pv3"`` (ablation: ``k_planar * (1 - PV3 / 100)``).
+        unit: unit of eps for r_planar, ``"rad"`` (default, the simulator's) or
+            ``"deg"``. Angles are always appended in degrees.
+        k_planar: reward weight (paper: 3.0).
+        min_samples: buffers with fewer samples pay nothing (three points always
+            lie on a plane); default 10.
+        capacity: initial buffer length in samples; buffers grow as needed.
+    """
+
+    def __init__(
+        self,
+        n_legs: int = 2,
+        measure: str = "eps",
+        unit: str = "rad",
+        k_planar: float = 3.0,
+        min_samples: int = 10,
+        capacity: int = 1024,
+    ) -> None:
+        if measure not in MEASURES:
+            raise unknown_name("planar measure", measure, MEASURES)
+        self.measure = measure
+        self.unit = check_angle_unit(unit)
+        self.k_planar = float(k_planar)
+        self.min_samples = max(int(min_samples), 3)
+        self._buffer = np.empty((n_legs, max(int(capacity), self.min_samples), 3))
+        self._count = np.zeros(n_legs, dtype=int)
+
+    def __len__(self) -> int:
+        return int(self._count.max())
+
+    def count(self, leg: int) -> int:
+        """Samples now in ``leg``'s buffer."""
+        return int(self._count[leg])
+
+    def samples(self, leg: int) -> np.ndarray:
+        """A copy of ``leg``'s buffer, ``(n, 3)`` degrees."""
+        return self._buffer[leg, : self._count[leg]].copy()
+
+    def reset(self) -> None:
+        """Empty every buffer (at the start of an episode)."""
+        self._count[:] = 0
+
+    def append(self, angles_deg: np.ndarray) -> None:
+        """Append one control step of angles, ``(n_legs, 3)`` in degrees."""
+        position = self._count.max()
+        if position >= self._buffer.shape[1]:
+            self._grow()
+        # Every leg is appended at once, so the legs' write positions can differ:
+        # write each leg at its own count.
+        legs = np.arange(self._buffer.shape[0])
+        self._buffer[legs, self._count] = angles_deg
+        self._count += 1
+
+    def close_cycle(self, leg: int, keep_last: int = 0) -> CycleScore:
+        """Score ``leg``'s buffer at its heel strike and clear it.
+
+        Args:
+            leg: 0 = left, 1 = right.
+            keep_last: the newest samples that belong to the next cycle (for a
+                heel strike confirmed ``keep_last`` steps after it happened, as
+                with a debounced contact); they stay in the buffer.
+        """
+        count = int(self._count[leg])
+        keep = min(max(int(keep_last), 0), count)
+        used = count - keep
+        score = self._score(self._buffer[leg, :used])
+        if keep:
+            self._buffer[leg, :keep] = self._buffer[leg, used:count]
+        self._count[leg] = keep
+        return score
+
+    def _score(self, samples: np.ndarray) -> CycleScore:
+        n = samples.shape[0]
+        if n < self.min_samples:
+            return CycleScore(reward=0.0, n=n)
+        try:
+            if self.measure == "eps":
+                eps = eps_in_unit(fit_plane(samples).eps, self.unit)
+                return CycleScore(reward=float(planar_reward(eps, self.k_planar)), n=n, eps=eps)
+            pv3 = float(pca(samples).pv[2])
+        except DegenerateDataError:
+            return CycleScore(reward=0.0, n=n)
+        return CycleScore(reward=self.k_planar * (1.0 - pv3 / 100.0), n=n, pv3=pv3)
+
+    def _grow(self) -> None:
+        legs, capacity, _ = self._buffer.shape
+        grown = np.empty((legs, 2 * capacity, 3))
+        grown[:, :capacity] = self._buffer
+        self._buffer = grown
