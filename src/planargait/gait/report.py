@@ -206,9 +206,23 @@ def _cycle_strikes(
     return "whole", heel
 
 
+def cycle_spans(recording: GaitRecording, leg: int, basis: str) -> list[tuple[int, int]]:
+    """The ``(start, end)`` steps (end exclusive) analysed for ``leg`` on a cycle basis.
+
+    ``basis`` is a leg's ``cycle_basis`` from the report: ``heel_strike``,
+    ``touchdown`` or ``whole``.
+    """
+    if basis == "whole":
+        return [(0, recording.steps)]
+    strikes = recording.touchdown if basis == "touchdown" else recording.heel_strike
+    if strikes is None:
+        raise unknown_name("cycle basis for this recording", basis, ("heel_strike", "whole"))
+    return cycles_from_strikes(strikes[:, leg])
+
+
 def _leg_report(recording: GaitRecording, leg: int, basis: str, strikes: np.ndarray) -> LegReport:
     angles = recording.elevation_deg[:, leg]
-    spans = [(0, recording.steps)] if basis == "whole" else cycles_from_strikes(strikes)
+    spans = cycle_spans(recording, leg, basis)
     pooled = np.concatenate([angles[a:b] for a, b in spans])
     pooled_pca = pca(pooled)
     per_cycle = [_cycle_metrics(recording, angles, leg, a, b) for a, b in spans]

@@ -94,7 +94,8 @@ def validate_trajectory(arrays: dict[str, np.ndarray], source: str = "trajectory
     steps = checked["t"].shape[0] if checked["t"].ndim == 1 else -1
     if steps < 1:
         raise InputError(f"{source}: array 't' must be a non-empty 1-D array of times, got shape {checked['t'].shape}")
-    terms = checked["reward_names"].shape[0] if checked.get("reward_names", np.zeros(0)).ndim == 1 else None
+    names = checked.get("reward_names")
+    terms = names.shape[0] if names is not None and names.ndim == 1 else None
     for key, value in checked.items():
         expected = TRAJECTORY_SHAPES.get(key)
         if expected is None:

@@ -1,0 +1,193 @@
+"""The ``planargait`` command line.
+
+Every command turns bad input into one line on stderr and exit code 2; no
+traceback, no partial output.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from planargait import __version__
+from planargait.errors import InputError, PlanarGaitError
+from planargait.gait.reference import HUMAN_ATTRIBUTION, PAPER_PV, human_reference_pv
+from planargait.gait.report import CYCLE_BASES, GaitReport
+
+app = typer.Typer(
+    help="Human-like bipedal gait from planar covariation: analyse gaits, train and evaluate walkers.",
+    add_completion=False,
+    pretty_exceptions_enable=False,
+    no_args_is_help=True,
+)
+console = Console()
+# Typer ships its own copy of click; reach its UsageError through a public name.
+_UsageError = next(c for c in typer.BadParameter.__mro__ if c.__name__ == "UsageError")
+
+
+def _version(value: bool) -> None:
+    if value:
+        console.print(f"planargait {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: Annotated[bool, typer.Option("--version", callback=_version, is_eager=True, help="Print the version.")] = False,
+) -> None:
+    """Human-like bipedal gait from planar covariation."""
+
+
+def _parse_markers(items: list[str]) -> dict[str, str]:
+    mapping = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise InputError(f"--marker {item!r} is not KEY=NAME; for example --marker left.toe=L.MT2")
+        mapping[key.strip()] = value.strip()
+    return mapping
+
+
+@app.command()
+def analyze(
+    path: Annotated[str, typer.Argument(help="A .trc marker file, a trajectory.npz, or human:walk1 / human:walk2 (bundled).")],
+    out: Annotated[Path | None, typer.Option("--out", help="Output folder (default: ./<file stem>_gait).")] = None,
+    marker: Annotated[list[str], typer.Option("--marker", help="Marker mapping KEY=NAME, KEY one of left.hip, left.knee, left.ankle, left.heel, left.toe (same for right), sacrum (NAME[,NAME]). Repeatable.")] = [],  # noqa: B006
+    up_axis: Annotated[str, typer.Option(help="Vertical axis of a .trc file (OpenSim: Y).")] = "Y",
+    forward_axis: Annotated[str, typer.Option(help="Walking direction of a .trc file: auto, or +X, -Z, ...")] = "auto",
+    max_gap: Annotated[int, typer.Option(help="Longest marker gap (frames) filled by linear interpolation.")] = 10,
+    debounce: Annotated[int, typer.Option(help="Steps a contact change must hold to count (trajectory.npz; 1 = none).")] = 3,
+    cycles: Annotated[str, typer.Option(help=f"Cycle basis: {', '.join(CYCLE_BASES)}.")] = "auto",
+    whole: Annotated[bool, typer.Option("--whole", help="Analyse the whole record instead of complete gait cycles.")] = False,
+    figures: Annotated[bool, typer.Option(help="Write figures (PNG and SVG).")] = True,
+) -> None:
+    """Analyse a gait: planar covariation, gait events and the gait report.
+
+    Writes gait.json, cycles.csv and figures (elevation-angle loop with its
+    least-squares plane, angles over the gait cycle) and prints a table beside
+    the human values of Yamano et al. (2024), Table 1.
+    """
+    from planargait.gait.markers import MarkerOptions
+    from planargait.report.analysis import analyze as run_analysis
+    from planargait.report.analysis import resolve_input
+
+    if debounce < 1:
+        raise InputError(f"--debounce must be >= 1 step, got {debounce}")
+    if max_gap < 0:
+        raise InputError(f"--max-gap must be >= 0 frames, got {max_gap}")
+    options = MarkerOptions(_parse_markers(marker), up_axis, forward_axis, max_gap)
+    out_dir = out or Path.cwd() / f"{resolve_input(path).stem}_gait"
+    result = run_analysis(path, out_dir, options, debounce, "whole" if whole else cycles, figures)
+    print_report(result.report)
+    console.print(f"wrote {len(result.files)} files to {out_dir}")
+
+
+@app.command()
+def demo(
+    out: Annotated[Path, typer.Option("--out", help="Output folder.")] = Path("demo_out"),
+) -> None:
+    """The main job on an embedded default: analyse the bundled human trials.
+
+    Until trained walkers ship with the package, the demo analyses both bundled
+    human walking trials (walk1 over its complete gait cycles, walk2, which
+    holds one stride, over the whole trial) and writes their reports and figures.
+    """
+    from planargait.report.analysis import analyze as run_analysis
+
+    for name, cycles in (("walk1", "auto"), ("walk2", "whole")):
+        result = run_analysis(f"human:{name}", out / name, cycles=cycles)
+        console.rule(f"human trial {name}")
+        print_report(result.report)
+    console.print(f"[dim]{HUMAN_ATTRIBUTION}[/dim]")
+    console.print(f"wrote the reports and figures to {out}")
+
+
+def print_report(report: GaitReport) -> None:
+    """Per-leg planar covariation table beside the paper's human values, then whole-gait measures."""
+    table = Table(
+        title=f"Planar covariation: {report.source}",
+        title_justify="left",
+        caption="Human references: Yamano et al. 2024 Table 1 (hard, soft surface); bundled trials (whole trial).",
+        caption_justify="left",
+    )
+    for column in ("", "PV1%", "PV2%", "PV3%", "u3t", "eps°²", "HS", "TO", "cyc"):
+        table.add_column(column, justify="left" if not column else "right")
+    for leg_name, leg in report.legs.items():
+        table.add_row(
+            leg_name if leg.cycle_basis == "heel_strike" else f"{leg_name} ({leg.cycle_basis})",
+            *(_num(v, 1 if i < 2 else 2) for i, v in enumerate(leg.pv or [None] * 3)),
+            _num(leg.u3t, 3),
+            _num(leg.eps_mean, 1),
+            str(leg.heel_strikes),
+            str(leg.toe_offs),
+            str(leg.cycles),
+        )
+    references = [(f"Table 1 {key[6:]}", PAPER_PV[key]["left"]) for key in ("human_hard", "human_soft")]
+    for name in ("walk1", "walk2"):
+        references += [(f"{name} {leg}", pv) for leg, pv in human_reference_pv(name).items()]
+    for label, pv in references:
+        cells = [f"{v:.1f}" if i < 2 else f"{v:.2f}" for i, v in enumerate(pv)]
+        table.add_row(label, *cells, "", "", "", "", "", style="dim")
+    console.print(table)
+    gait = Table(show_header=False, box=None, padding=(0, 2))
+    rows = [
+        ("speed", _num(report.speed_mps, 2, " m/s")),
+        ("distance", _num(report.distance_m, 2, " m")),
+        ("cadence", _num(report.cadence_spm, 1, " steps/min")),
+        ("step length", _num(report.step_length_m, 3, " m")),
+        ("duty factor", _num(report.duty_factor, 2)),
+        ("|PV1 L - PV1 R|", _num(report.symmetry.pv1_diff, 2, " points")),
+        ("step time L/R", _num(report.symmetry.step_time_ratio, 3)),
+        ("step length L/R", _num(report.symmetry.step_length_ratio, 3)),
+        ("heel-strike ratio L/R", _pair(report, "heel_strike_ratio")),
+        ("toe-off ratio L/R", _pair(report, "toe_off_ratio")),
+        ("cost of transport", _num(report.cost_of_transport, 3)),
+        ("fell", "unknown" if report.fell is None else str(report.fell).lower()),
+    ]
+    for label, value in rows:
+        gait.add_row(label, value)
+    console.print(gait)
+    for note in report.notes:
+        console.print(f"[dim]note: {note}[/dim]")
+
+
+def _num(value: float | None, digits: int, unit: str = "") -> str:
+    return "n/a" if value is None else f"{value:.{digits}f}{unit}"
+
+
+def _pair(report: GaitReport, key: str) -> str:
+    return " / ".join(_num(getattr(report.legs[leg], key), 2) for leg in ("left", "right"))
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point: run the app, turning every input error into one line and exit code 2."""
+    try:
+        result = app(args=argv, prog_name="planargait", standalone_mode=False)
+    except PlanarGaitError as error:
+        _fail(str(error))
+    except _UsageError as error:
+        command = error.ctx.command_path if error.ctx else "planargait"
+        if not error.format_message():  # no arguments: the help was printed
+            sys.exit(2)
+        _fail(f"{error.format_message()} (see '{command} --help')")
+    except (KeyboardInterrupt, typer.Abort):
+        _fail("interrupted", code=130)
+    except OSError as error:
+        where = f" {error.filename}" if error.filename else ""
+        _fail(f"cannot write or read{where}: {error.strerror or error}; check the path, its permissions and free space")
+    code = result if isinstance(result, int) else 0
+    sys.exit(code)
+
+
+def _fail(message: str, code: int = 2) -> None:
+    print(f"planargait: error: {message}", file=sys.stderr)
+    sys.exit(code)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,119 @@
+"""``planargait analyze``: a gait file in, ``gait.json``, a cycle table and figures out.
+
+All outputs are written to a staging folder first and moved into place only when
+everything has been computed and written, so bad input never leaves a partial
+result behind.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import os
+import shutil
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+from planargait.atomic import atomic_write_text
+from planargait.gait.angles import LEG_NAMES
+from planargait.gait.events import DEFAULT_MIN_HOLD_STEPS
+from planargait.gait.loading import load_recording
+from planargait.gait.markers import MarkerOptions
+from planargait.gait.recording import GaitRecording
+from planargait.gait.reference import HUMAN_ATTRIBUTION, HUMAN_TRIALS, human_trial_path
+from planargait.gait.report import GaitReport, gait_report
+from planargait.report.figures import cycle_angles_figure, elevation_loop_figure, save_figure
+
+BUNDLED_PREFIX = "human:"
+
+
+@dataclass
+class Analysis:
+    recording: GaitRecording
+    report: GaitReport
+    files: list[Path]
+
+
+def resolve_input(path: str) -> Path:
+    """A path, or ``human:walk1`` / ``human:walk2`` for a bundled trial."""
+    if path.startswith(BUNDLED_PREFIX):
+        return human_trial_path(path[len(BUNDLED_PREFIX) :])
+    return Path(path)
+
+
+def analyze(
+    path: str | Path,
+    out_dir: str | Path,
+    marker_options: MarkerOptions | None = None,
+    min_hold_steps: int = DEFAULT_MIN_HOLD_STEPS,
+    cycles: str = "auto",
+    figures: bool = True,
+    reference: tuple[GaitRecording, GaitReport] | None = None,
+) -> Analysis:
+    """Analyse one file and write its results into ``out_dir``."""
+    source = resolve_input(str(path))
+    recording = load_recording(source, marker_options, min_hold_steps)
+    if source.parent == human_trial_path("walk1").parent:
+        recording.notes.append(HUMAN_ATTRIBUTION)
+    report = gait_report(recording, cycles=cycles)
+    out_dir = Path(out_dir)
+    with _staging(out_dir) as staging:
+        report.save(staging / "gait.json")
+        atomic_write_text(staging / "cycles.csv", cycles_csv(report))
+        if figures:
+            save_figure(elevation_loop_figure(recording, report), staging / "elevation_loop")
+            save_figure(cycle_angles_figure(recording, report, reference), staging / "elevation_cycle")
+        names = sorted(p.name for p in staging.iterdir())
+    return Analysis(recording, report, [out_dir / name for name in names])
+
+
+def human_reference(name: str = "walk1") -> tuple[GaitRecording, GaitReport]:
+    """A bundled human trial and its report, as the reference curves of a figure."""
+    if name not in HUMAN_TRIALS:
+        raise ValueError(name)
+    recording = load_recording(human_trial_path(name))
+    return recording, gait_report(recording, require_cycles=False)
+
+
+def cycles_csv(report: GaitReport) -> str:
+    """One row per analysed cycle: leg, start, duration, samples, PV1-3, eps, duty factor."""
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(["leg", "cycle", "basis", "start_s", "duration_s", "samples", "pv1", "pv2", "pv3", "eps_deg2", "duty_factor"])
+    for leg in LEG_NAMES:
+        leg_report = report.legs[leg]
+        for index, cycle in enumerate(leg_report.per_cycle):
+            pv = cycle["pv"] or [None] * 3
+            writer.writerow(
+                [leg, index, leg_report.cycle_basis, _fmt(cycle["start_s"]), _fmt(cycle["duration_s"]), cycle["samples"]]
+                + [_fmt(v) for v in pv]
+                + [_fmt(cycle["eps_deg2"]), _fmt(cycle["duty_factor"])]
+            )
+    return buffer.getvalue()
+
+
+def _fmt(value: float | None) -> str:
+    return "" if value is None else f"{value:.6g}"
+
+
+class _staging:
+    """Write into a hidden sibling folder; on success move its files into ``target``."""
+
+    def __init__(self, target: Path) -> None:
+        self.target = target
+
+    def __enter__(self) -> Path:
+        parent = self.target.resolve().parent
+        parent.mkdir(parents=True, exist_ok=True)
+        self.path = Path(tempfile.mkdtemp(prefix=f".{self.target.name}.staging-", dir=parent))
+        return self.path
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        try:
+            if exc_type is None:
+                self.target.mkdir(parents=True, exist_ok=True)
+                for item in self.path.iterdir():
+                    os.replace(item, self.target / item.name)
+        finally:
+            shutil.rmtree(self.path, ignore_errors=True)

@@ -1,0 +1,184 @@
+"""Figures of a gait recording: elevation-angle loops with their plane, angles over the cycle.
+
+Every function returns a matplotlib ``Figure`` (so tests and notebooks can look
+inside it); :func:`save_figure` writes it as PNG and SVG atomically. Colours
+follow the paper: heel strikes blue, toe offs red, the least-squares plane
+yellow; in per-leg plots the left leg is red and the right leg blue.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+from planargait.atomic import atomic_path  # noqa: E402
+from planargait.gait.angles import LEG_NAMES, SEGMENT_NAMES  # noqa: E402
+from planargait.gait.plane import fit_plane  # noqa: E402
+from planargait.gait.recording import GaitRecording  # noqa: E402
+from planargait.gait.report import GaitReport, cycle_spans  # noqa: E402
+
+HEEL_STRIKE_COLOR = "tab:blue"
+TOE_OFF_COLOR = "tab:red"
+PLANE_COLOR = "gold"
+LEG_COLORS = {"left": "tab:red", "right": "tab:blue"}
+CYCLE_POINTS = 101
+
+
+def save_figure(figure: Figure, stem: str | Path, formats: tuple[str, ...] = ("png", "svg")) -> list[Path]:
+    """Save ``figure`` as ``stem.png`` and ``stem.svg`` (atomic writes), then close it."""
+    paths = []
+    for fmt in formats:
+        path = Path(f"{stem}.{fmt}")
+        with atomic_path(path) as tmp:
+            figure.savefig(tmp, format=fmt, dpi=150, bbox_inches="tight")
+        paths.append(path)
+    plt.close(figure)
+    return paths
+
+
+def _leg_samples(recording: GaitRecording, report: GaitReport, leg: int) -> tuple[np.ndarray, np.ndarray]:
+    """Angles of the analysed cycles and a mask of the steps they cover."""
+    basis = report.legs[LEG_NAMES[leg]].cycle_basis
+    mask = np.zeros(recording.steps, dtype=bool)
+    for start, end in cycle_spans(recording, leg, basis):
+        mask[start : end + 1 if end < recording.steps else end] = True
+    return recording.elevation_deg[:, leg], mask
+
+
+def elevation_loop_figure(recording: GaitRecording, report: GaitReport, title: str | None = None) -> Figure:
+    """The paper's Figs. 5/7: each leg's 3-D loop and its plane, seen edge-on and from above."""
+    figure = plt.figure(figsize=(10, 9.5))
+    for leg, name in enumerate(LEG_NAMES):
+        angles, mask = _leg_samples(recording, report, leg)
+        used = mask & np.isfinite(angles).all(axis=1)
+        plane = fit_plane(angles[used])
+        for column, view in enumerate(("edge-on", "from above")):
+            axes = figure.add_subplot(2, 2, 2 * leg + column + 1, projection="3d")
+            _draw_loop(axes, angles, used, recording, leg, plane)
+            _set_view(axes, angles[used], plane, view)
+            axes.set_title(f"{name} leg, {view}\nPV3 {report.legs[name].pv[2]:.2f} %", fontsize=10)
+    handles = [
+        plt.Line2D([], [], color="0.3", label="elevation angles"),
+        plt.Line2D([], [], color=HEEL_STRIKE_COLOR, marker="o", ls="", label="heel strike"),
+        plt.Line2D([], [], color=TOE_OFF_COLOR, marker="o", ls="", label="toe off"),
+        plt.Rectangle((0, 0), 1, 1, color=PLANE_COLOR, alpha=0.4, label="least-squares plane"),
+    ]
+    figure.legend(handles=handles, loc="lower center", ncol=4, frameon=False)
+    figure.suptitle(title or f"Planar covariation: {Path(report.source).name}")
+    figure.subplots_adjust(left=0.02, right=0.98, top=0.9, bottom=0.07, wspace=0.1, hspace=0.2)
+    return figure
+
+
+def _draw_loop(axes, angles: np.ndarray, used: np.ndarray, recording: GaitRecording, leg: int, plane) -> None:
+    loop = np.where(used[:, None], angles, np.nan)
+    axes.plot(loop[:, 0], loop[:, 1], loop[:, 2], color="0.3", lw=1.0, gid="loop")
+    for events, color, gid in (
+        (recording.heel_strike[:, leg], HEEL_STRIKE_COLOR, "heel_strike"),
+        (recording.toe_off[:, leg], TOE_OFF_COLOR, "toe_off"),
+    ):
+        points = angles[events & used]
+        axes.scatter(points[:, 0], points[:, 1], points[:, 2], color=color, s=28, depthshade=False, gid=gid, zorder=5)
+    corners = _plane_patch(angles[used], plane)
+    axes.plot_surface(
+        corners[..., 0], corners[..., 1], corners[..., 2], color=PLANE_COLOR, alpha=0.35, gid="plane", shade=False
+    )
+    # The outline keeps the plane visible as a line when it is seen edge-on.
+    outline = corners.reshape(4, 3)[[0, 1, 3, 2, 0]]
+    axes.plot(outline[:, 0], outline[:, 1], outline[:, 2], color=PLANE_COLOR, lw=2.0, gid="plane_outline")
+    axes.set_xlabel("thigh (deg)", fontsize=8)
+    axes.set_ylabel("shank (deg)", fontsize=8)
+    axes.set_zlabel("foot (deg)", fontsize=8)
+    axes.tick_params(labelsize=7)
+
+
+def _plane_patch(data: np.ndarray, plane) -> np.ndarray:
+    """(2, 2, 3) corners of the plane's rectangle that covers the data's projection."""
+    normal = plane.normal
+    origin = np.array([0.0, 0.0, plane.c])  # a point on the plane
+    basis = np.linalg.svd(np.eye(3) - np.outer(normal, normal))[0][:, :2].T  # (2, 3) in-plane axes
+    coords = (data - origin) @ basis.T
+    lo, hi = coords.min(axis=0), coords.max(axis=0)
+    u, v = np.meshgrid([lo[0], hi[0]], [lo[1], hi[1]])
+    return origin + u[..., None] * basis[0] + v[..., None] * basis[1]
+
+
+def _set_view(axes, data: np.ndarray, plane, view: str) -> None:
+    """Orthographic camera along the plane (edge-on) or along its normal (from above)."""
+    normal = plane.normal
+    if view == "edge-on":
+        centred = data - data.mean(axis=0)
+        main = np.linalg.svd(centred, full_matrices=False)[2][0]
+        in_plane = main - (main @ normal) * normal
+        direction = np.cross(normal, in_plane / np.linalg.norm(in_plane))
+    else:
+        direction = normal
+    # Equal data scale on the three axes, so a direction in data space is the same
+    # direction in the plot box (the camera is given in box space).
+    lo, hi = data.min(axis=0), data.max(axis=0)
+    margin = 0.05 * (hi - lo).max()
+    lo, hi = lo - margin, hi + margin
+    axes.set_xlim(lo[0], hi[0])
+    axes.set_ylim(lo[1], hi[1])
+    axes.set_zlim(lo[2], hi[2])
+    axes.set_box_aspect(hi - lo)
+    elevation = np.degrees(np.arcsin(np.clip(direction[2], -1, 1)))
+    azimuth = np.degrees(np.arctan2(direction[1], direction[0]))
+    axes.view_init(elev=elevation, azim=azimuth)
+    axes.set_proj_type("ortho")
+
+
+def cycle_curves(recording: GaitRecording, report: GaitReport, leg: int) -> np.ndarray:
+    """Angles of each analysed cycle resampled to 0..100 % cycle: ``(cycles, 101, 3)``."""
+    basis = report.legs[LEG_NAMES[leg]].cycle_basis
+    percent = np.linspace(0.0, 1.0, CYCLE_POINTS)
+    curves = []
+    for start, end in cycle_spans(recording, leg, basis):
+        stop = min(end + 1, recording.steps)
+        chunk = recording.elevation_deg[start:stop, leg]
+        if chunk.shape[0] < 3 or not np.isfinite(chunk).all():
+            continue
+        source = np.linspace(0.0, 1.0, chunk.shape[0])
+        curves.append(np.stack([np.interp(percent, source, chunk[:, k]) for k in range(3)], axis=-1))
+    return np.array(curves).reshape(-1, CYCLE_POINTS, 3)
+
+
+def cycle_angles_figure(
+    recording: GaitRecording,
+    report: GaitReport,
+    reference: tuple[GaitRecording, GaitReport] | None = None,
+    reference_label: str = "human",
+) -> Figure:
+    """Thigh, shank and foot angles against % gait cycle, mean and spread per leg."""
+    figure, axes = plt.subplots(1, 3, figsize=(12, 3.6), sharex=True)
+    percent = np.linspace(0, 100, CYCLE_POINTS)
+    sources = [(recording, report, "")]
+    if reference is not None:
+        sources.append((reference[0], reference[1], reference_label))
+    for rec, rep, label in sources:
+        for leg, name in enumerate(LEG_NAMES):
+            curves = cycle_curves(rec, rep, leg)
+            if curves.shape[0] == 0:
+                continue
+            mean, spread = curves.mean(axis=0), curves.std(axis=0)
+            color = "0.55" if label else LEG_COLORS[name]
+            style = "--" if label and name == "right" else "-"
+            for k, ax in enumerate(axes):
+                tag = f"{label} {name}".strip()
+                ax.plot(percent, mean[:, k], color=color, ls=style, lw=1.6, label=f"{tag} (n={curves.shape[0]})")
+                ax.fill_between(percent, mean[:, k] - spread[:, k], mean[:, k] + spread[:, k], color=color, alpha=0.2, lw=0)
+    basis = report.legs["left"].cycle_basis.replace("_", " ")
+    for k, ax in enumerate(axes):
+        ax.set_title(f"{SEGMENT_NAMES[k]} elevation")
+        ax.set_xlabel(f"% gait cycle ({basis} to {basis})" if basis != "whole" else "% of record")
+        ax.set_ylabel("angle (deg)")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7, frameon=False)
+    figure.suptitle(f"Elevation angles over the gait cycle: {Path(report.source).name}")
+    figure.tight_layout()
+    return figure
