@@ -15,6 +15,7 @@ heel strike, while in degrees it is small unless the loop is very flat.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -84,7 +85,10 @@ def _solve_normal_equations(
     normal_matrix: np.ndarray, rhs: np.ndarray, design: np.ndarray, gamma: np.ndarray
 ) -> np.ndarray:
     scale = np.abs(normal_matrix).max()
-    lu, piv = scipy.linalg.lu_factor(normal_matrix, check_finite=False)
+    with warnings.catch_warnings():
+        # A singular matrix is handled below; scipy's warning would only alarm users.
+        warnings.simplefilter("ignore", scipy.linalg.LinAlgWarning)
+        lu, piv = scipy.linalg.lu_factor(normal_matrix, check_finite=False)
     if np.abs(np.diag(lu)).min() <= 1e-12 * scale:
         return np.linalg.lstsq(design, gamma, rcond=None)[0]
     return scipy.linalg.lu_solve((lu, piv), rhs, check_finite=False)

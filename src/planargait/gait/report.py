@@ -165,7 +165,7 @@ def gait_report(recording: GaitRecording, cycles: str = "auto", require_cycles: 
         steps=recording.steps,
         duration_s=duration,
         fell=recording.fell,
-        speed_mps=distance / duration if distance is not None and duration > 0 else None,
+        speed_mps=_speed_mps(recording, distance),
         distance_m=distance,
         cadence_spm=60.0 / step_time if step_time else None,
         cost_of_transport=_cost_of_transport(recording, distance),
@@ -311,6 +311,11 @@ def _distance_m(recording: GaitRecording) -> float | None:
     forward = recording.torso_xyz_m[:, 0]
     finite = forward[np.isfinite(forward)]
     return float(finite[-1] - finite[0]) if finite.size >= 2 else None
+
+
+def _speed_mps(recording: GaitRecording, distance: float | None) -> float | None:
+    span_s = float(recording.t_s[-1] - recording.t_s[0])
+    return distance / span_s if distance is not None and span_s > 0 else None
 
 
 def _cost_of_transport(recording: GaitRecording, distance: float | None) -> float | None:

@@ -1,0 +1,675 @@
+"""The simulated walker of Yamano et al. (2024): Gymnasium env on PyBullet (SPEC 1.1-1.3, 2)."""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from planargait.errors import InputError, unknown_name
+from planargait.gait.accumulator import PlanarAccumulator
+from planargait.gait.angles import elevation_angles_deg
+from planargait.gait.events import DEFAULT_MIN_HOLD_STEPS, StreamingContactEvents
+from planargait.sim import robot
+from planargait.sim.rewards import TERM_NAMES, resolve_reward
+
+RESET_OPTIONS = ("qpos", "qvel")
+_REWARD_KEYS = tuple(f"reward_{name}" for name in TERM_NAMES)
+_ALL_LINKS = list(range(robot.N_LINKS))
+_STATE_JOINTS = list(robot.ROOT_JOINTS + robot.JOINT_LINKS)
+_LEFT_RGBA = (0.85, 0.12, 0.12, 1.0)
+_RIGHT_RGBA = (0.25, 0.35, 0.75, 1.0)
+_TORSO_RGBA = (0.55, 0.55, 0.55, 1.0)
+
+
+class WalkerEnv(gym.Env):
+    r"""Planar biped walker2d on PyBullet with the rewards and gait sensing of Yamano et al. (2024).
+
+    ## Description
+    PyBullet Gymperium's ``Walker2DPyBulletEnv-v0`` (the same MJCF, shipped in the
+    package), with the paper's human joint ranges (Table 2) and its reward for
+    *planar covariation* of the thigh, shank and foot elevation angles, paid when
+    a heel lands. Registered as ``planargait/Walker2D-v0`` (``max_episode_steps=1000``).
+    One control step is ``control_dt`` = 0.0165 s = ``substeps`` (4) physics steps.
+    Every PyBullet instance runs in DIRECT mode (no display), one ``BulletClient``
+    per environment, created lazily in the process that first resets or renders.
+
+    Leg order everywhere: 0 = left, 1 = right (the MJCF's unsuffixed chain is the
+    right leg). Joint coordinates: hinge axis -y; positive = distal segment rotates
+    forward/up (hip flexion +, knee flexion -, ankle dorsiflexion +).
+
+    ## Action Space
+    ``Box(-1, 1, (6,), float32)``; torque = ``power`` x power_coef x clip(a, -1, 1).
+    Out-of-range actions are clipped (the clipped action also enters the costs);
+    a non-finite action raises ``ValueError`` before the simulation is touched.
+
+    | Num | Action                    | Joint (MJCF)       | power_coef | Max torque (N m) |
+    |-----|---------------------------|--------------------|------------|------------------|
+    | 0   | left hip torque           | thigh_left_joint   | 100        | 40               |
+    | 1   | left knee torque          | leg_left_joint     | 100        | 40               |
+    | 2   | left ankle torque         | foot_left_joint    | 30         | 12               |
+    | 3   | right hip torque          | thigh_joint        | 100        | 40               |
+    | 4   | right knee torque         | leg_joint          | 100        | 40               |
+    | 5   | right ankle torque        | foot_joint         | 30         | 12               |
+
+    ## Observation Space
+    ``Box(-5, 5, (22,), float32)``, the Gymperium layout, clipped to +-``observation_clip``:
+
+    | Num   | Observation                                                      | Unit      |
+    |-------|------------------------------------------------------------------|-----------|
+    | 0     | torso height minus its height at reset                           | m         |
+    | 1     | sin(angle to the walk target - yaw)                              |           |
+    | 2     | cos(angle to the walk target - yaw)                              |           |
+    | 3-5   | 0.3 x torso velocity (vx, vy, vz) in the yaw frame               | m/s x 0.3 |
+    | 6     | torso roll                                                       | rad       |
+    | 7     | torso pitch (+ = leaning forward)                                | rad       |
+    | 8-19  | per joint in leg order: position scaled to -1..1 between its     |           |
+    |       | limits, then 0.1 x joint speed (8 = left hip position, 9 = left  | , rad/s   |
+    |       | hip speed, ..., 18 = right ankle position, 19 = its speed)       | x 0.1     |
+    | 20-21 | foot-ground contact, left, right (0 or 1, raw, not debounced)    |           |
+
+    ## Rewards
+    Named terms (``planargait.sim.rewards``); the reward is their sum, each is in
+    ``info["reward_<name>"]`` (0.0 when off). Presets (``reward=``): ``proposed``
+    (alive, progress, joint, planar in rad), ``comparative`` (the stock Walker2D
+    reward: alive, progress, joint, electricity, torque), and the ablations
+    ``planar_deg`` (eps in deg), ``heel_bonus`` and ``pv3``. Override any weight
+    by name with ``reward_weights={"planar": 5.0}``.
+
+    | Term        | Per control step                                                    | Default weight w |
+    |-------------|---------------------------------------------------------------------|------------------|
+    | alive       | +w if torso z > ``healthy_z`` and abs(pitch) < ``healthy_pitch``, else -w | 1.0        |
+    | progress    | w x (p_{t-1} - p_t), p = distance body -> walk target (Gymperium's  | 121.2 (= 2/dt)   |
+    |             | body position: mean x, y of the links, torso z)                     |                  |
+    | joint       | -w x number of joints with abs(scaled position) > 0.99              | 0.1              |
+    | planar      | per leg, at its heel strike (debounced, SPEC 2.2): fit gamma =      | 3.0 (k_planar)   |
+    |             | A alpha + B beta + C on the angles since its last heel strike       |                  |
+    |             | (>= ``planar_min_samples``), pay w(1 - eps/2) if eps < 1, w/(2 eps) |                  |
+    |             | otherwise; eps in ``planar_unit``^2 (rad by default)                |                  |
+    | electricity | -w x mean abs(a_i x 0.1 w_i), a clipped action, w joint speed       | 2.0              |
+    | torque      | -w x mean a_i^2                                                     | 0.1              |
+    | heel_bonus  | +w per heel strike (planarity not looked at)                        | 3.0              |
+    | pv3         | per leg, per complete cycle (heel strike to heel strike):           | 3.0              |
+    |             | w x (1 - PV3/100), PV3 from PCA of the cycle's angles               |                  |
+
+    The buffer before a leg's first heel strike is scored by ``planar`` (as in the
+    paper) but not by ``pv3`` (not a complete cycle). Heel strikes are confirmed
+    ``min_hold_steps - 1`` steps after they happened, so the planar and pv3 terms
+    arrive that many steps late; the cycle's samples end at the strike itself.
+
+    ## Starting State
+    Torso upright at z = 1.25 m; every joint at U(-``reset_noise_scale``,
+    ``reset_noise_scale``) rad, zero velocity. ``reset(options={"qpos": q, "qvel": v})``
+    places the robot exactly instead (no noise): 9 generalized coordinates, as in
+    MuJoCo's walker2d: root x (m), root z (m; the torso height at zero pitch),
+    torso pitch (rad, + forward), then the six joints in leg order (rad); ``qvel``
+    their rates (default zero). :meth:`set_state` does the same mid-episode.
+
+    ## Episode End
+    Terminated when the robot fell (alive = -1) if ``terminate_when_unhealthy``,
+    or on a physics blow-up (non-finite state: ``info["physics_blowup"]`` True,
+    observation zeros, alive term -w, others 0). Truncated at 1000 steps by the
+    registered ``TimeLimit``.
+
+    ## Info
+    Per step (and at reset, without the reward terms): ``reward_<term>`` for all
+    eight terms; ``elevation_deg`` (2, 3) thigh, shank, foot elevation angles (deg,
+    SPEC 2.1) from ``points`` (2, 5, 3) hip, knee, ankle (joint frames), heel and toe
+    (the foot capsule's two ends: heel at the ankle, toe 0.2 m along the foot);
+    ``contact`` (2,) bool raw foot-ground contact; ``contact_s_min``/``contact_s_max``
+    (2,) contact locations along the foot (0 = heel, 1 = toe; NaN without contact);
+    ``events``: the :class:`~planargait.gait.events.LegEvent` confirmed this step;
+    ``cycle_scores``: ``(term, leg, CycleScore)`` of the cycles scored this step;
+    ``torso_xyz``, ``torso_pitch``, ``x_position``, ``joint_angles`` (rad),
+    ``joint_speeds`` (rad/s), ``torques`` (N m), ``physics_blowup``.
+
+    ## Arguments
+    Every constant of the paper is an argument with the paper's value as default;
+    see ``__init__``. Rendering: ``render_mode="rgb_array"`` gives a
+    ``(height, width, 3)`` uint8 side view that follows the torso (PyBullet's
+    TinyRenderer, no display or GPU), left leg red.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 61}
+
+    def __init__(
+        self,
+        reward: str = "proposed",
+        reward_weights: Mapping[str, float] | None = None,
+        planar_unit: str | None = None,
+        planar_min_samples: int = 10,
+        min_hold_steps: int = DEFAULT_MIN_HOLD_STEPS,
+        joint_ranges: str | Mapping[str, tuple[float, float]] = "table2",
+        control_dt: float = 0.0165,
+        substeps: int = 4,
+        gravity: float = 9.8,
+        power: float = 0.40,
+        power_coefs: Sequence[float] = (100.0, 100.0, 30.0),
+        reset_noise_scale: float = 0.1,
+        healthy_z: float = 0.8,
+        healthy_pitch: float = 1.0,
+        terminate_when_unhealthy: bool = True,
+        walk_target: Sequence[float] = (1000.0, 0.0),
+        joint_limit_threshold: float = 0.99,
+        observation_clip: float = 5.0,
+        solver_iterations: int = 5,
+        contact_erp: float = 0.9,
+        ground_friction: float = 0.8,
+        ground_restitution: float = 0.5,
+        render_mode: str | None = None,
+        width: int = 480,
+        height: int = 360,
+        camera_distance: float = 3.0,
+        **unknown: Any,
+    ) -> None:
+        """Create the environment (no simulator yet: that starts at the first reset).
+
+        Args:
+            reward: preset, one of ``proposed``, ``comparative``, ``planar_deg``,
+                ``heel_bonus``, ``pv3``.
+            reward_weights: ``{term: weight}`` overrides (terms: alive, progress,
+                joint, planar, electricity, torque, heel_bonus, pv3).
+            planar_unit: unit of eps, ``"rad"`` or ``"deg"``; None = the preset's.
+            planar_min_samples: shorter buffers pay nothing (SPEC 1.3; default 10).
+            min_hold_steps: contact debounce in control steps (SPEC 2.2; 1 = none).
+            joint_ranges: ``"table2"`` (paper), ``"stock"`` (-150..0, -150..0,
+                -45..45 deg), or ``{"hip"|"knee"|"ankle": (lower, upper)}`` degrees.
+            control_dt: control step in s; substeps: physics steps per control step.
+            gravity: m/s^2. power, power_coefs: torque = power x coef x a, coefs
+                for (hip, knee, ankle).
+            reset_noise_scale: joint angles at reset are U(-scale, scale) rad.
+            healthy_z, healthy_pitch: the alive test (m, rad).
+            terminate_when_unhealthy: end the episode when alive is -1.
+            walk_target: (x, y) of the walk target, m.
+            joint_limit_threshold: scaled position counted as at the limit.
+            observation_clip: observation bound.
+            solver_iterations, contact_erp: PyBullet solver settings (Gymperium's).
+            ground_friction, ground_restitution: ground contact (Gymperium's stadium).
+            render_mode: None or ``"rgb_array"``; width, height: image size in pixels;
+                camera_distance: m from the torso, on the robot's right side.
+
+        Raises:
+            InputError: unknown argument, preset, term, unit or joint (the message
+                lists the valid ones), or an invalid value.
+        """
+        if unknown:
+            raise unknown_name("WalkerEnv argument", sorted(unknown)[0], _argument_names())
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise unknown_name("render mode", render_mode, self.metadata["render_modes"])
+        self.reward_config = resolve_reward(reward, reward_weights, planar_unit)
+        self.joint_ranges_deg = robot.resolve_joint_ranges(joint_ranges)
+        if not (control_dt > 0 and int(substeps) >= 1):
+            raise InputError(f"control_dt must be > 0 and substeps >= 1, got {control_dt}, {substeps}")
+        if len(tuple(power_coefs)) != 3:
+            raise InputError(f"power_coefs must give (hip, knee, ankle), got {power_coefs!r}")
+        if len(tuple(walk_target)) != 2:
+            raise InputError(f"walk_target must be (x, y), got {walk_target!r}")
+        if int(width) < 1 or int(height) < 1:
+            raise InputError(f"render size must be positive, got {width} x {height}")
+        self.control_dt = float(control_dt)
+        self.substeps = int(substeps)
+        self.gravity = float(gravity)
+        self.power = float(power)
+        self.power_coefs = tuple(float(c) for c in power_coefs)
+        self.reset_noise_scale = float(reset_noise_scale)
+        self.healthy_z = float(healthy_z)
+        self.healthy_pitch = float(healthy_pitch)
+        self.terminate_when_unhealthy = bool(terminate_when_unhealthy)
+        self.walk_target = tuple(float(v) for v in walk_target)
+        self.joint_limit_threshold = float(joint_limit_threshold)
+        self.observation_clip = float(observation_clip)
+        self.solver_iterations = int(solver_iterations)
+        self.contact_erp = float(contact_erp)
+        self.ground_friction = float(ground_friction)
+        self.ground_restitution = float(ground_restitution)
+        self.planar_min_samples = int(planar_min_samples)
+        self.min_hold_steps = max(int(min_hold_steps), 1)
+        self.render_mode = render_mode
+        self.width = int(width)
+        self.height = int(height)
+        self.camera_distance = float(camera_distance)
+        self.metadata = {**self.metadata, "render_fps": int(round(1.0 / self.control_dt))}
+
+        self.action_space = spaces.Box(-1.0, 1.0, (6,), np.float32)
+        clip = self.observation_clip
+        self.observation_space = spaces.Box(-clip, clip, (22,), np.float32)
+
+        lower, upper = robot.ranges_rad_leg_order(self.joint_ranges_deg)
+        self.joint_lower_rad = np.array(lower)
+        self.joint_upper_rad = np.array(upper)
+        self._joint_mid = 0.5 * (self.joint_lower_rad + self.joint_upper_rad)
+        self._joint_inv_half = 2.0 / (self.joint_upper_rad - self.joint_lower_rad)
+        self.torque_limits = self.power * np.array(self.power_coefs + self.power_coefs)
+
+        weights = self.reward_config.weights
+        self.reward_names = TERM_NAMES
+        self._w = dict(weights)
+        self._planar_acc = None
+        self._pv3_acc = None
+        if weights["planar"] != 0.0:
+            self._planar_acc = PlanarAccumulator(
+                measure="eps", unit=self.reward_config.planar_unit, k_planar=weights["planar"],
+                min_samples=self.planar_min_samples,
+            )
+        if weights["pv3"] != 0.0:
+            self._pv3_acc = PlanarAccumulator(measure="pv3", k_planar=weights["pv3"], min_samples=self.planar_min_samples)
+        self._events = StreamingContactEvents(n_legs=2, min_hold_steps=self.min_hold_steps)
+
+        self._client = None
+        self._client_pid: int | None = None
+        self._body = -1
+        self._ground = -1
+        self._state_id = -1
+        self._mass_kg: float | None = None
+        self._sense: dict[str, Any] | None = None
+        self._initial_z = 0.0
+        self._potential = 0.0
+        self._pv3_seen = np.zeros(2, dtype=bool)
+
+    # ----------------------------------------------------------------- properties
+    @property
+    def dt(self) -> float:
+        """Control step, s."""
+        return self.control_dt
+
+    @property
+    def mass_kg(self) -> float:
+        """Total mass of the robot (starts the simulator if needed)."""
+        self._ensure_sim()
+        return self._mass_kg
+
+    @property
+    def client(self):
+        """The ``BulletClient`` of this environment (started if needed)."""
+        self._ensure_sim()
+        return self._client
+
+    @property
+    def body(self) -> int:
+        """PyBullet body id of the walker."""
+        self._ensure_sim()
+        return self._body
+
+    @property
+    def ground(self) -> int:
+        """PyBullet body id of the ground."""
+        self._ensure_sim()
+        return self._ground
+
+    # ------------------------------------------------------------------ simulator
+    def _ensure_sim(self) -> None:
+        if self._client is not None and self._client_pid == os.getpid():
+            return
+        # A client inherited through fork belongs to the parent: start our own.
+        import pybullet
+        import pybullet_data
+        from pybullet_utils import bullet_client
+
+        client = bullet_client.BulletClient(connection_mode=pybullet.DIRECT)
+        client.resetSimulation()
+        client.setPhysicsEngineParameter(deterministicOverlappingPairs=1)
+        client.setGravity(0, 0, -self.gravity)
+        client.setDefaultContactERP(self.contact_erp)
+        client.setPhysicsEngineParameter(
+            fixedTimeStep=self.control_dt,
+            numSolverIterations=self.solver_iterations,
+            numSubSteps=self.substeps,
+        )
+        ground = client.loadSDF(os.path.join(pybullet_data.getDataPath(), "plane_stadium.sdf"))[0]
+        client.changeDynamics(ground, -1, lateralFriction=self.ground_friction, restitution=self.ground_restitution)
+        body = robot.load_walker(client, self.joint_ranges_deg)
+        for link in robot.LEFT_LINKS:
+            client.changeVisualShape(body, link, rgbaColor=_LEFT_RGBA)
+        for link in robot.RIGHT_LINKS:
+            client.changeVisualShape(body, link, rgbaColor=_RIGHT_RGBA)
+        client.changeVisualShape(body, robot.TORSO_LINK, rgbaColor=_TORSO_RGBA)
+        self._client = client
+        self._client_pid = os.getpid()
+        self._body = body
+        self._ground = ground
+        self._mass_kg = robot.body_mass_kg(client, body)
+        self._state_id = client.saveState()
+        self._torque_mode = pybullet.TORQUE_CONTROL
+        self._euler = pybullet.getEulerFromQuaternion
+
+    def close(self) -> None:
+        """Disconnect the simulator; safe to call more than once."""
+        client, self._client = self._client, None
+        if client is not None and self._client_pid == os.getpid():
+            try:
+                client.disconnect()
+            except Exception:  # pragma: no cover - already gone
+                pass
+        self._client_pid = None
+        self._sense = None
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        for key in ("_client", "_client_pid", "_sense", "_torque_mode", "_euler"):
+            state.pop(key, None)
+        state["_client"] = None
+        state["_client_pid"] = None
+        state["_sense"] = None
+        return state
+
+    def __del__(self) -> None:
+        try:
+            self.close()
+        except Exception:
+            pass
+
+    # -------------------------------------------------------------------- sensing
+    def _read(self, forward_kinematics: bool) -> dict[str, Any]:
+        """Read the simulator once: joints, links, contacts; everything else follows."""
+        c, b = self._client, self._body
+        fk = 1 if forward_kinematics else 0
+        states = c.getJointStates(b, _STATE_JOINTS)
+        links = c.getLinkStates(b, _ALL_LINKS, computeForwardKinematics=fk)
+        torso = c.getLinkState(b, robot.TORSO_LINK, computeLinkVelocity=1, computeForwardKinematics=fk)
+        contacts = c.getContactPoints(b, self._ground)
+
+        q = np.array([s[0] for s in states[3:]])
+        qd = np.array([s[1] for s in states[3:]])
+        tx, ty, tz = torso[0]
+        roll, pitch, yaw = self._euler(torso[1])
+        vel = torso[6]
+        mean_x = sum(link[0][0] for link in links) / robot.N_LINKS
+        mean_y = sum(link[0][1] for link in links) / robot.N_LINKS
+
+        points = []
+        axes = []
+        for leg in (0, 1):
+            ankle_state = links[robot.ANKLE_LINKS[leg]]
+            ax, ay, az = ankle_state[4]
+            qx, qy, qz, qw = ankle_state[5]
+            ux = 1.0 - 2.0 * (qy * qy + qz * qz)
+            uy = 2.0 * (qx * qy + qw * qz)
+            uz = 2.0 * (qx * qz - qw * qy)
+            axes.append((ax, ay, az, ux, uy, uz))
+            length = robot.FOOT_LENGTH_M
+            points.append(links[robot.HIP_LINKS[leg]][4])
+            points.append(links[robot.KNEE_LINKS[leg]][4])
+            points.append((ax, ay, az))
+            points.append((ax, ay, az))
+            points.append((ax + length * ux, ay + length * uy, az + length * uz))
+        points = np.array(points).reshape(2, 5, 3)
+
+        contact = [False, False]
+        s_min = [math.nan, math.nan]
+        s_max = [math.nan, math.nan]
+        left_foot, right_foot = robot.FOOT_LINKS
+        inv_length = 1.0 / robot.FOOT_LENGTH_M
+        for point in contacts:
+            link = point[3]
+            if link == left_foot:
+                leg = 0
+            elif link == right_foot:
+                leg = 1
+            else:
+                continue
+            ax, ay, az, ux, uy, uz = axes[leg]
+            px, py, pz = point[5]
+            s = ((px - ax) * ux + (py - ay) * uy + (pz - az) * uz) * inv_length
+            s = 0.0 if s < 0.0 else (1.0 if s > 1.0 else s)
+            if contact[leg]:
+                if s < s_min[leg]:
+                    s_min[leg] = s
+                if s > s_max[leg]:
+                    s_max[leg] = s
+            else:
+                contact[leg] = True
+                s_min[leg] = s_max[leg] = s
+
+        return {
+            "q": q,
+            "qd": qd,
+            "torso_xyz": (tx, ty, tz),
+            "rpy": (roll, pitch, yaw),
+            "vel": vel,
+            "body_xy": (mean_x, mean_y),
+            "points": points,
+            "contact": np.array(contact),
+            "s_min": np.array(s_min),
+            "s_max": np.array(s_max),
+        }
+
+    def _observe(self, sense: dict[str, Any]) -> tuple[np.ndarray, float, int, bool]:
+        """Observation, distance to target, joints at limit, finite state."""
+        tx, ty, tz = sense["torso_xyz"]
+        roll, pitch, yaw = sense["rpy"]
+        bx, by = sense["body_xy"]
+        gx, gy = self.walk_target
+        dist = math.hypot(gx - bx, gy - by)
+        angle = math.atan2(gy - by, gx - bx) - yaw
+        cos_y, sin_y = math.cos(yaw), math.sin(yaw)
+        v0, v1, v2 = sense["vel"]
+        scaled = (sense["q"] - self._joint_mid) * self._joint_inv_half
+        obs = np.empty(22, dtype=np.float64)
+        obs[:8] = (
+            tz - self._initial_z,
+            math.sin(angle),
+            math.cos(angle),
+            0.3 * (cos_y * v0 + sin_y * v1),
+            0.3 * (-sin_y * v0 + cos_y * v1),
+            0.3 * v2,
+            roll,
+            pitch,
+        )
+        obs[8:20:2] = scaled
+        obs[9:20:2] = 0.1 * sense["qd"]
+        obs[20:22] = sense["contact"]
+        finite = bool(np.isfinite(obs).all()) and math.isfinite(dist) and bool(np.isfinite(sense["points"]).all())
+        n_joint = int(np.count_nonzero(np.abs(scaled) > self.joint_limit_threshold))
+        if not finite:
+            obs = np.nan_to_num(obs, nan=0.0, posinf=0.0, neginf=0.0)
+        np.clip(obs, -self.observation_clip, self.observation_clip, out=obs)
+        return obs.astype(np.float32), dist, n_joint, finite
+
+    def _info(self, sense: dict[str, Any], events=(), scores=(), blowup: bool = False) -> dict[str, Any]:
+        tx, ty, tz = sense["torso_xyz"]
+        return {
+            "elevation_deg": sense["elevation"],
+            "points": sense["points"],
+            "contact": sense["contact"],
+            "contact_s_min": sense["s_min"],
+            "contact_s_max": sense["s_max"],
+            "events": tuple(events),
+            "cycle_scores": tuple(scores),
+            "torso_xyz": np.array((tx, ty, tz)),
+            "torso_pitch": sense["rpy"][1],
+            "x_position": tx,
+            "joint_angles": sense["q"],
+            "joint_speeds": sense["qd"],
+            "torques": sense["torques"],
+            "physics_blowup": blowup,
+        }
+
+    # ---------------------------------------------------------------- gym API
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        options = dict(options or {})
+        for key in options:
+            if key not in RESET_OPTIONS:
+                raise unknown_name("reset option", key, RESET_OPTIONS)
+        self._ensure_sim()
+        self._client.restoreState(self._state_id)
+        if "qpos" in options or "qvel" in options:
+            qpos, qvel = self._check_state(options.get("qpos"), options.get("qvel"))
+        else:
+            noise = self.np_random.uniform(-self.reset_noise_scale, self.reset_noise_scale, 6)
+            qpos = np.concatenate([[0.0, robot.TORSO_START_Z_M, 0.0], noise])
+            qvel = np.zeros(9)
+        self._apply_state(qpos, qvel)
+        self._events.reset()
+        if self._planar_acc is not None:
+            self._planar_acc.reset()
+        if self._pv3_acc is not None:
+            self._pv3_acc.reset()
+        self._pv3_seen[:] = False
+        sense = self._read(forward_kinematics=True)
+        self._initial_z = sense["torso_xyz"][2]
+        sense["elevation"] = elevation_angles_deg(sense["points"])
+        sense["torques"] = np.zeros(6)
+        obs, dist, _, _ = self._observe(sense)
+        self._potential = dist
+        self._events.update(sense["contact"], sense["s_min"], sense["s_max"])
+        self._sense = sense
+        return obs, self._info(sense)
+
+    def set_state(self, qpos: Sequence[float], qvel: Sequence[float] | None = None) -> None:
+        """Place the robot mid-episode: 9 generalized coordinates and rates.
+
+        ``qpos`` = (root x m, root z m, torso pitch rad, six joints in leg order rad);
+        ``qvel`` their rates (default zero). The walk distance, contact debounce and
+        angle buffers carry on from the new state.
+        """
+        if self._client is None:
+            raise InputError("set_state before reset: call reset() first")
+        qpos, qvel = self._check_state(qpos, qvel)
+        self._apply_state(qpos, qvel)
+        sense = self._read(forward_kinematics=True)
+        self._potential = self._observe(sense)[1]
+        sense["elevation"] = elevation_angles_deg(sense["points"])
+        sense["torques"] = np.zeros(6)
+        self._sense = sense
+
+    @staticmethod
+    def _check_state(qpos, qvel) -> tuple[np.ndarray, np.ndarray]:
+        if qpos is None:
+            raise InputError("reset option 'qvel' needs 'qpos' as well: give the 9 coordinates")
+        qpos = np.asarray(qpos, dtype=float).reshape(-1)
+        qvel = np.zeros(9) if qvel is None else np.asarray(qvel, dtype=float).reshape(-1)
+        if qpos.shape != (9,) or qvel.shape != (9,):
+            raise InputError(
+                f"qpos and qvel must have 9 values (x, z, pitch, 6 joints), got {qpos.shape[0]} and {qvel.shape[0]}"
+            )
+        if not (np.isfinite(qpos).all() and np.isfinite(qvel).all()):
+            raise InputError("qpos and qvel must be finite")
+        return qpos, qvel
+
+    def _apply_state(self, qpos: np.ndarray, qvel: np.ndarray) -> None:
+        c, b = self._client, self._body
+        root = qpos[:3] - np.array([0.0, robot.TORSO_START_Z_M, 0.0])
+        values = np.concatenate([root, qpos[3:]])
+        for joint, value, rate in zip(_STATE_JOINTS, values.tolist(), qvel.tolist()):
+            c.resetJointState(b, joint, value, rate)
+
+    def step(self, action):
+        a = np.asarray(action, dtype=np.float64)
+        if a.shape != (6,):
+            raise ValueError(f"action must have shape (6,), got {a.shape}")
+        if not np.isfinite(a).all():
+            raise ValueError(f"action must be finite, got {a.tolist()}; the simulation was not stepped")
+        if self._client is None or self._sense is None:
+            raise gym.error.ResetNeeded("call reset() before step()")
+        a = np.clip(a, -1.0, 1.0)
+        torques = self.torque_limits * a
+        c = self._client
+        c.setJointMotorControlArray(self._body, robot.JOINT_LINKS, self._torque_mode, forces=torques.tolist())
+        c.stepSimulation()
+
+        sense = self._read(forward_kinematics=False)
+        sense["torques"] = torques
+        obs, dist, n_joint, finite = self._observe(sense)
+        w = self._w
+        terms = dict.fromkeys(_REWARD_KEYS, 0.0)
+        scores = []
+        events = ()
+        if not finite:
+            sense["elevation"] = np.full((2, 3), np.nan)
+            terms["reward_alive"] = -w["alive"]
+            self._sense = sense
+            info = self._info(sense, blowup=True)
+            info.update(terms)
+            return obs, -w["alive"], True, False, info
+
+        elevation = elevation_angles_deg(sense["points"])
+        sense["elevation"] = elevation
+        tz = sense["torso_xyz"][2]
+        pitch = sense["rpy"][1]
+        healthy = tz > self.healthy_z and abs(pitch) < self.healthy_pitch
+        terms["reward_alive"] = w["alive"] if healthy else -w["alive"]
+        terms["reward_progress"] = w["progress"] * (self._potential - dist)
+        self._potential = dist
+        terms["reward_joint"] = -w["joint"] * n_joint
+        if w["electricity"] != 0.0 or w["torque"] != 0.0:
+            terms["reward_electricity"] = -w["electricity"] * float(np.abs(a * (0.1 * sense["qd"])).mean())
+            terms["reward_torque"] = -w["torque"] * float(np.square(a).mean())
+
+        events = self._events.update(sense["contact"], sense["s_min"], sense["s_max"])
+        planar = self._planar_acc
+        pv3 = self._pv3_acc
+        for event in events:
+            if not event.heel_strike:
+                continue
+            terms["reward_heel_bonus"] += w["heel_bonus"]
+            if planar is not None:
+                score = planar.close_cycle(event.leg, keep_last=event.delay_steps)
+                terms["reward_planar"] += score.reward
+                scores.append(("planar", event.leg, score))
+            if pv3 is not None:
+                score = pv3.close_cycle(event.leg, keep_last=event.delay_steps)
+                if self._pv3_seen[event.leg]:
+                    terms["reward_pv3"] += score.reward
+                    scores.append(("pv3", event.leg, score))
+                self._pv3_seen[event.leg] = True
+        if planar is not None:
+            planar.append(elevation)
+        if pv3 is not None:
+            pv3.append(elevation)
+
+        reward = float(sum(terms.values()))
+        terminated = self.terminate_when_unhealthy and not healthy
+        self._sense = sense
+        info = self._info(sense, events, scores)
+        info.update(terms)
+        return obs, reward, terminated, False, info
+
+    # ------------------------------------------------------------------ render
+    def render(self):
+        """A side view following the torso, ``(height, width, 3)`` uint8; None without ``rgb_array``."""
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; create the env with render_mode='rgb_array'")
+            return None
+        import pybullet
+
+        self._ensure_sim()
+        c = self._client
+        if self._sense is not None:
+            x = self._sense["torso_xyz"][0]
+            if not math.isfinite(x):
+                x = 0.0
+        else:
+            x = 0.0
+        view = c.computeViewMatrix(
+            cameraEyePosition=(x, -self.camera_distance, 1.1),
+            cameraTargetPosition=(x, 0.0, 0.75),
+            cameraUpVector=(0.0, 0.0, 1.0),
+        )
+        projection = c.computeProjectionMatrixFOV(fov=50.0, aspect=self.width / self.height, nearVal=0.05, farVal=60.0)
+        _, _, pixels, _, _ = c.getCameraImage(
+            self.width,
+            self.height,
+            viewMatrix=view,
+            projectionMatrix=projection,
+            renderer=pybullet.ER_TINY_RENDERER,
+            lightDirection=(0.4, -1.0, 1.5),
+            shadow=0,
+        )
+        image = np.asarray(pixels, dtype=np.uint8).reshape(self.height, self.width, 4)
+        return np.ascontiguousarray(image[:, :, :3])
+
+
+def _argument_names() -> tuple[str, ...]:
+    import inspect
+
+    return tuple(
+        name
+        for name, parameter in inspect.signature(WalkerEnv.__init__).parameters.items()
+        if name != "self" and parameter.kind is not inspect.Parameter.VAR_KEYWORD
+    )

@@ -1,0 +1,15 @@
+import numpy as np
+import pytest
+
+from planargait.gait.synthetic import synthetic_trajectory
+
+
+@pytest.fixture
+def trajectory():
+    """A regular synthetic gait: 1000 steps, heel strikes, planar loops."""
+    return synthetic_trajectory()
+
+
+@pytest.fixture
+def rng():
+    return np.random.default_rng(1234)
