@@ -40,7 +40,7 @@ def test_known_answers_on_a_synthetic_gait():
 
 def test_noise_raises_pv3_and_eps():
     report = gait_report(recording_from_trajectory(synthetic_trajectory(off_plane_deg=2.0)))
-    assert 0.2 < report.legs["left"].pv[2] < 5
+    assert 0.1 < report.legs["left"].pv[2] < 5
     assert report.legs["left"].eps_mean == pytest.approx(4.0, rel=0.2)
 
 

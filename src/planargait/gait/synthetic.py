@@ -22,8 +22,10 @@ _STRIKE_SPAN = {"heel": (0.0, 0.2), "flat": (0.0, 1.0), "toe": (0.8, 1.0), "mid"
 
 def planar_angles_deg(phase_rad: np.ndarray, off_plane_deg: float = 0.0, rng: np.random.Generator | None = None) -> np.ndarray:
     """(N, 3) thigh, shank, foot angles on the plane ``foot = A thigh + B shank + C``."""
-    thigh = 20.0 * np.sin(phase_rad) + 3.0 * np.sin(2 * phase_rad)
-    shank = -15.0 + 30.0 * np.sin(phase_rad - 1.2) + 5.0 * np.cos(2 * phase_rad)
+    # Phase 0 = heel strike: thigh forward, swinging back through stance; the
+    # shank reaches its most backward angle at about 70 % of the cycle.
+    thigh = 20.0 * np.cos(phase_rad) + 3.0 * np.sin(2 * phase_rad)
+    shank = -15.0 + 33.0 * np.cos(phase_rad - 1.2) + 5.0 * np.cos(2 * phase_rad)
     foot = PLANE_A * thigh + PLANE_B * shank + PLANE_C
     if off_plane_deg:
         rng = rng or np.random.default_rng(0)
