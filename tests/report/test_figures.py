@@ -1,0 +1,57 @@
+import numpy as np
+
+from planargait.gait.report import gait_report
+from planargait.gait.synthetic import synthetic_trajectory
+from planargait.gait.trajectory import recording_from_trajectory
+from planargait.report.figures import cycle_angles_figure, cycle_curves, elevation_loop_figure, save_figure
+
+
+def _data(steps=400):
+    recording = recording_from_trajectory(synthetic_trajectory(steps=steps))
+    return recording, gait_report(recording)
+
+
+def _by_gid(figure, gid):
+    return [artist for axes in figure.axes for artist in axes.get_children() if artist.get_gid() == gid]
+
+
+def test_loop_figure_content():
+    recording, report = _data()
+    figure = elevation_loop_figure(recording, report)
+    axes3d = [a for a in figure.axes if a.name == "3d"]
+    assert len(axes3d) == 4
+    assert all(a.get_xlabel() == "thigh (deg)" and a.get_zlabel() == "foot (deg)" for a in axes3d)
+    for leg, columns in ((0, axes3d[:2]), (1, axes3d[2:])):
+        spans = report.legs[("left", "right")[leg]]
+        used = np.zeros(recording.steps, bool)
+        first = np.flatnonzero(recording.heel_strike[:, leg])
+        used[first[0] : first[-1] + 1] = True
+        for axes in columns:
+            strikes = [c for c in axes.get_children() if c.get_gid() == "heel_strike"][0]
+            offs = [c for c in axes.get_children() if c.get_gid() == "toe_off"][0]
+            assert len(strikes.get_offsets()) == (recording.heel_strike[:, leg] & used).sum() == spans.heel_strikes
+            assert len(offs.get_offsets()) == (recording.toe_off[:, leg] & used).sum()
+    # The drawn plane passes through the loop: the synthetic loop is exactly planar.
+    outline = _by_gid(figure, "plane_outline")[0]
+    x, y, z = outline.get_data_3d()
+    from planargait.gait.synthetic import PLANE_A, PLANE_B, PLANE_C
+    np.testing.assert_allclose(z, PLANE_A * np.asarray(x) + PLANE_B * np.asarray(y) + PLANE_C, atol=1e-6)
+
+
+def test_cycle_figure_and_curves():
+    recording, report = _data()
+    curves = cycle_curves(recording, report, 0)
+    assert curves.shape == (report.legs["left"].cycles, 101, 3)
+    figure = cycle_angles_figure(recording, report)
+    assert [a.get_title() for a in figure.axes] == ["thigh elevation", "shank elevation", "foot elevation"]
+    assert all(len(a.get_lines()) == 2 for a in figure.axes)  # mean curve per leg
+    assert "% gait cycle" in figure.axes[0].get_xlabel()
+
+
+def test_save_writes_png_and_svg(tmp_path):
+    recording, report = _data()
+    paths = save_figure(cycle_angles_figure(recording, report), tmp_path / "cycle")
+    assert [p.suffix for p in paths] == [".png", ".svg"]
+    assert paths[0].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "<svg" in paths[1].read_text()[:500]
+    assert not list(tmp_path.glob(".*"))

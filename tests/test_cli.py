@@ -1,0 +1,117 @@
+"""End-to-end tests of the planargait command, in a subprocess as a user runs it."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from planargait.gait.synthetic import synthetic_trajectory
+from planargait.gait.trajectory import save_trajectory
+
+OUTPUTS = {"gait.json", "cycles.csv", "elevation_loop.png", "elevation_loop.svg", "elevation_cycle.png", "elevation_cycle.svg"}
+
+
+def run(*args, cwd=None):
+    return subprocess.run(
+        [sys.executable, "-m", "planargait.cli", *args], capture_output=True, text=True, cwd=cwd, timeout=120
+    )
+
+
+def test_analyze_bundled_trial(tmp_path):
+    result = run("analyze", "human:walk1", "--out", str(tmp_path / "out"))
+    assert result.returncode == 0, result.stderr
+    assert {p.name for p in (tmp_path / "out").iterdir()} == OUTPUTS
+    data = json.loads((tmp_path / "out" / "gait.json").read_text())
+    assert data["legs"]["left"]["cycles"] == 1 and 0.85 < data["legs"]["left"]["pv"][2] < 1.3
+    assert "Table 1 hard" in result.stdout and "77.4" in result.stdout
+    assert "CC BY 4.0" in " ".join(data["notes"])
+    rows = (tmp_path / "out" / "cycles.csv").read_text().splitlines()
+    assert rows[0].startswith("leg,cycle,basis") and len(rows) == 3
+
+
+def test_analyze_synthetic_trajectory(tmp_path):
+    path = save_trajectory(tmp_path / "trajectory.npz", synthetic_trajectory(steps=600))
+    result = run("analyze", str(path), "--out", str(tmp_path / "out"), "--no-figures")
+    assert result.returncode == 0, result.stderr
+    data = json.loads((tmp_path / "out" / "gait.json").read_text())
+    assert data["legs"]["right"]["heel_strike_ratio"] == 1.0
+    assert data["cost_of_transport"] > 0
+
+
+def test_default_out_folder_is_named_after_the_file(tmp_path):
+    result = run("analyze", "human:walk2", "--whole", "--no-figures", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert (tmp_path / "walk2_gait" / "gait.json").exists()
+
+
+def _bad_inputs(tmp_path):
+    still = synthetic_trajectory(steps=300)
+    still["elevation"][:] = [0.0, 0.0, 90.0]
+    still["contact"][:] = True
+    short = {k: (v[:2] if getattr(v, "ndim", 0) and v.shape[0] == 300 else v) for k, v in synthetic_trajectory(steps=300).items()}
+    nan = synthetic_trajectory(steps=300)
+    nan["elevation"][:] = np.nan
+    trc_no_markers = tmp_path / "nomarkers.trc"
+    trc_no_markers.write_text("PathFileType\t4\nDataRate\tUnits\n100\tmm\nFrame#\tTime\tA\n\tX1\tY1\tZ1\n1\t0\t1\t2\t3\n")
+    (tmp_path / "garbage.npz").write_bytes(b"not a zip file at all")
+    (tmp_path / "notes.txt").write_text("hello")
+    cases = {
+        "missing file": (str(tmp_path / "missing.trc"), "no such file"),
+        "unknown extension": (str(tmp_path / "notes.txt"), "unknown file type"),
+        "trc without the markers": (str(trc_no_markers), "not in the file"),
+        "not an npz": (str(tmp_path / "garbage.npz"), "not a readable .npz"),
+        "standing still": (str(save_trajectory(tmp_path / "still.npz", still)), "no complete gait cycle"),
+        "too few samples": (str(save_trajectory(tmp_path / "short.npz", short)), "no complete gait cycle"),
+        "all NaN": (str(save_trajectory(tmp_path / "nan.npz", nan)), "no usable angles"),
+        "unknown bundled trial": ("human:walk9", "unknown human trial"),
+    }
+    return cases
+
+
+@pytest.mark.parametrize(
+    "case",
+    ["missing file", "unknown extension", "trc without the markers", "not an npz", "standing still",
+     "too few samples", "all NaN", "unknown bundled trial"],
+)
+def test_bad_input_one_line_exit_2_no_output(tmp_path, case):
+    path, message = _bad_inputs(tmp_path)[case]
+    out = tmp_path / "out"
+    result = run("analyze", path, "--out", str(out))
+    assert result.returncode == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0] and "Traceback" not in result.stderr
+    assert not out.exists()
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".out")]
+
+
+def test_standing_still_whole_record_is_zero_variance(tmp_path):
+    path, _ = _bad_inputs(tmp_path)["standing still"]
+    result = run("analyze", path, "--whole", "--out", str(tmp_path / "out"))
+    assert result.returncode == 2 and "zero variance" in result.stderr
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["analyze"], "Missing argument"),
+        (["analyze", "human:walk1", "--bogus"], "No such option"),
+        (["analyze", "human:walk1", "--marker", "left.toe"], "KEY=NAME"),
+        (["analyze", "human:walk1", "--debounce", "0"], "--debounce"),
+        (["analyze", "human:walk1", "--cycles", "stride"], "unknown cycle basis"),
+        (["frobnicate"], "No such command"),
+    ],
+)
+def test_usage_errors_are_one_line(args, message):
+    result = run(*args)
+    assert result.returncode == 2
+    assert len(result.stderr.strip().splitlines()) == 1 and message in result.stderr
+
+
+def test_demo(tmp_path):
+    result = run("demo", "--out", str(tmp_path / "demo"))
+    assert result.returncode == 0, result.stderr
+    for trial in ("walk1", "walk2"):
+        assert {p.name for p in (tmp_path / "demo" / trial).iterdir()} == OUTPUTS
+    assert "CC BY 4.0" in result.stdout
