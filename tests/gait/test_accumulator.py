@@ -85,3 +85,22 @@ def test_reset_and_bad_options():
         PlanarAccumulator(measure="area")
     with pytest.raises(InputError, match="valid: rad, deg"):
         PlanarAccumulator(unit="turns")
+
+
+def test_legs_closed_at_different_times_keep_their_own_samples_across_compaction():
+    rng = np.random.default_rng(9)
+    acc = PlanarAccumulator(capacity=16)
+    history = []
+    for step in range(300):
+        angles = rng.normal(size=(2, 3))
+        acc.append(angles)
+        history.append(angles)
+        if step % 23 == 5:
+            acc.close_cycle(0)
+            left_start = step + 1
+        if step % 37 == 11:
+            acc.close_cycle(1, keep_last=2)
+            right_start = step - 1
+    history = np.array(history)
+    np.testing.assert_allclose(acc.samples(0), history[left_start:, 0])
+    np.testing.assert_allclose(acc.samples(1), history[right_start:, 1])

@@ -27,7 +27,7 @@ def test_known_answers_on_a_synthetic_gait():
     assert report.duty_factor == pytest.approx(0.6, abs=0.02)
     for leg in report.legs.values():
         assert leg.cycle_basis == "heel_strike"
-        assert leg.pv[2] < 1e-6 and leg.eps_mean < 1e-12
+        assert leg.pv[2] < 1e-6 and leg.eps_mean < 1e-9
         assert leg.heel_strike_ratio == 1.0 and leg.toe_off_ratio == 1.0 and leg.flat_foot_ratio == 0.0
         assert leg.cycles == leg.heel_strikes - 1
         assert leg.hs_spread_deg < 2.0  # every step lands the same way (to one sample)
@@ -102,3 +102,21 @@ def test_without_required_cycles_the_whole_record_is_used():
     arrays = synthetic_trajectory(steps=50)  # shorter than one stride
     report = gait_report(recording_from_trajectory(arrays), require_cycles=False)
     assert report.legs["left"].cycle_basis == "whole" and report.legs["left"].cycles == 0
+
+
+def test_per_cycle_metrics_equal_the_lu_plane_and_pca():
+    from planargait.gait.pca import pca
+    from planargait.gait.plane import fit_plane
+    from planargait.gait.report import cycle_spans
+
+    arrays = synthetic_trajectory(off_plane_deg=3.0, seed=5)
+    arrays["elevation"][100:104, 0, 1] = np.nan  # a gap inside one cycle
+    recording = recording_from_trajectory(arrays)
+    report = gait_report(recording)
+    spans = cycle_spans(recording, 0, "heel_strike")
+    for (start, end), cycle in zip(spans, report.legs["left"].per_cycle):
+        chunk = recording.elevation_deg[start:end, 0]
+        chunk = chunk[np.isfinite(chunk).all(axis=1)]
+        assert cycle["samples"] == chunk.shape[0]
+        assert cycle["eps_deg2"] == pytest.approx(fit_plane(chunk).eps, rel=1e-8)
+        np.testing.assert_allclose(cycle["pv"], pca(chunk).pv, rtol=1e-8, atol=1e-9)

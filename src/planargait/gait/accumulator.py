@@ -63,34 +63,34 @@ class PlanarAccumulator:
         self.unit = check_angle_unit(unit)
         self.k_planar = float(k_planar)
         self.min_samples = max(int(min_samples), 3)
-        self._buffer = np.empty((n_legs, max(int(capacity), self.min_samples), 3))
-        self._count = np.zeros(n_legs, dtype=int)
+        # One buffer for all legs, appended at one position; each leg's cycle
+        # starts at its own index. Appending is then a single row write.
+        self._buffer = np.empty((max(int(capacity), self.min_samples), n_legs, 3))
+        self._position = 0
+        self._start = np.zeros(n_legs, dtype=int)
 
     def __len__(self) -> int:
-        return int(self._count.max())
+        return int(self._position - self._start.min())
 
     def count(self, leg: int) -> int:
         """Samples now in ``leg``'s buffer."""
-        return int(self._count[leg])
+        return int(self._position - self._start[leg])
 
     def samples(self, leg: int) -> np.ndarray:
         """A copy of ``leg``'s buffer, ``(n, 3)`` degrees."""
-        return self._buffer[leg, : self._count[leg]].copy()
+        return self._buffer[self._start[leg] : self._position, leg].copy()
 
     def reset(self) -> None:
         """Empty every buffer (at the start of an episode)."""
-        self._count[:] = 0
+        self._position = 0
+        self._start[:] = 0
 
     def append(self, angles_deg: np.ndarray) -> None:
         """Append one control step of angles, ``(n_legs, 3)`` in degrees."""
-        position = self._count.max()
-        if position >= self._buffer.shape[1]:
-            self._grow()
-        # Every leg is appended at once, so the legs' write positions can differ:
-        # write each leg at its own count.
-        legs = np.arange(self._buffer.shape[0])
-        self._buffer[legs, self._count] = angles_deg
-        self._count += 1
+        if self._position == self._buffer.shape[0]:
+            self._make_room()
+        self._buffer[self._position] = angles_deg
+        self._position += 1
 
     def close_cycle(self, leg: int, keep_last: int = 0) -> CycleScore:
         """Score ``leg``'s buffer at its heel strike and clear it.
@@ -101,13 +101,10 @@ class PlanarAccumulator:
                 heel strike confirmed ``keep_last`` steps after it happened, as
                 with a debounced contact); they stay in the buffer.
         """
-        count = int(self._count[leg])
-        keep = min(max(int(keep_last), 0), count)
-        used = count - keep
-        score = self._score(self._buffer[leg, :used])
-        if keep:
-            self._buffer[leg, :keep] = self._buffer[leg, used:count]
-        self._count[leg] = keep
+        keep = min(max(int(keep_last), 0), self.count(leg))
+        end = self._position - keep
+        score = self._score(self._buffer[self._start[leg] : end, leg])
+        self._start[leg] = end
         return score
 
     def _score(self, samples: np.ndarray) -> CycleScore:
@@ -123,8 +120,12 @@ class PlanarAccumulator:
             return CycleScore(reward=0.0, n=n)
         return CycleScore(reward=self.k_planar * (1.0 - pv3 / 100.0), n=n, pv3=pv3)
 
-    def _grow(self) -> None:
-        legs, capacity, _ = self._buffer.shape
-        grown = np.empty((legs, 2 * capacity, 3))
-        grown[:, :capacity] = self._buffer
-        self._buffer = grown
+    def _make_room(self) -> None:
+        """Drop rows no leg needs any more; double the buffer if every row is needed."""
+        oldest = int(self._start.min())
+        live = self._buffer[oldest : self._position]
+        if oldest == 0:
+            self._buffer = np.concatenate([self._buffer, np.empty_like(self._buffer)])
+        self._buffer[: live.shape[0]] = live.copy()
+        self._position -= oldest
+        self._start -= oldest

@@ -34,8 +34,8 @@ from planargait.atomic import atomic_write_text
 from planargait.errors import DegenerateDataError, unknown_name
 from planargait.gait.angles import LEG_NAMES
 from planargait.gait.events import cycles_from_strikes
-from planargait.gait.pca import pca
-from planargait.gait.plane import DEG2_TO_RAD2, fit_plane
+from planargait.gait.pca import MIN_TOTAL_VARIANCE_DEG2, pca
+from planargait.gait.plane import DEG2_TO_RAD2
 from planargait.gait.recording import GaitRecording
 
 GRAVITY_MPS2 = 9.8
@@ -225,7 +225,7 @@ def _leg_report(recording: GaitRecording, leg: int, basis: str, strikes: np.ndar
     spans = cycle_spans(recording, leg, basis)
     pooled = np.concatenate([angles[a:b] for a, b in spans])
     pooled_pca = pca(pooled)
-    per_cycle = [_cycle_metrics(recording, angles, leg, a, b) for a, b in spans]
+    per_cycle = _cycle_metrics(recording, angles, leg, spans)
     eps_values = [c["eps_deg2"] for c in per_cycle if c["eps_deg2"] is not None]
     eps_mean = float(np.mean(eps_values)) if eps_values else None
     touchdowns = _count(recording.touchdown, leg)
@@ -259,23 +259,59 @@ def _leg_report(recording: GaitRecording, leg: int, basis: str, strikes: np.ndar
     )
 
 
-def _cycle_metrics(recording: GaitRecording, angles: np.ndarray, leg: int, start: int, end: int) -> dict[str, Any]:
-    chunk = angles[start:end]
-    chunk = chunk[np.isfinite(chunk).all(axis=1)]
-    metrics: dict[str, Any] = {
-        "start_s": float(recording.t_s[start]),
-        "duration_s": float((end - start) * recording.dt_s),
-        "samples": int(chunk.shape[0]),
-        "pv": None,
-        "eps_deg2": None,
-        "duty_factor": _duty_factor(recording, leg, start, end),
-    }
-    try:
-        metrics["pv"] = pca(chunk).pv.tolist()
-        metrics["eps_deg2"] = fit_plane(chunk).eps
-    except DegenerateDataError:
-        pass
+def _cycle_metrics(recording: GaitRecording, angles: np.ndarray, leg: int, spans: list[tuple[int, int]]) -> list[dict[str, Any]]:
+    """PV1-3 and plane residual eps of every cycle at once, from prefix sums of moments.
+
+    eps is the residual of the least-squares plane foot = A thigh + B shank + C,
+    computed in closed form from the cycle's covariance (the Schur complement
+    S_ff - s_f,ts S_ts^-1 s_ts,f), which equals :func:`fit_plane`'s LU solution
+    (tested) at a fraction of the cost for many cycles.
+    """
+    finite = np.isfinite(angles).all(axis=1)
+    # Centring first keeps the prefix sums small, so differences lose no precision.
+    centre = angles[finite].mean(axis=0) if finite.any() else np.zeros(3)
+    clean = np.where(finite[:, None], angles - centre, 0.0)
+    zero = np.zeros((1, 3))
+    first = np.concatenate([zero, np.cumsum(clean, axis=0)])
+    second = np.concatenate([np.zeros((1, 3, 3)), np.cumsum(clean[:, :, None] * clean[:, None, :], axis=0)])
+    counts = np.concatenate([[0], np.cumsum(finite)])
+    starts = np.array([a for a, _ in spans])
+    ends = np.array([b for _, b in spans])
+    n = (counts[ends] - counts[starts]).astype(float)
+    safe_n = np.maximum(n, 1.0)
+    mean = (first[ends] - first[starts]) / safe_n[:, None]
+    covariance = (second[ends] - second[starts]) / safe_n[:, None, None] - mean[:, :, None] * mean[:, None, :]
+    variances = np.clip(np.linalg.eigvalsh(covariance)[:, ::-1], 0.0, None)
+    total = variances.sum(axis=1)
+    usable = (n >= 3) & (total > MIN_TOTAL_VARIANCE_DEG2)
+    pv = variances / np.where(usable, total, 1.0)[:, None] * 100.0
+    eps = _plane_residual(covariance)
+    metrics = []
+    for index, (start, end) in enumerate(spans):
+        ok = bool(usable[index]) and np.isfinite(eps[index])
+        metrics.append({
+            "start_s": float(recording.t_s[start]),
+            "duration_s": float((end - start) * recording.dt_s),
+            "samples": int(n[index]),
+            "pv": pv[index].tolist() if ok else None,
+            "eps_deg2": float(max(eps[index], 0.0)) if ok else None,
+            "duty_factor": _duty_factor(recording, leg, start, end),
+        })
     return metrics
+
+
+def _plane_residual(covariance: np.ndarray) -> np.ndarray:
+    """Mean squared residual of foot on (thigh, shank, 1) for stacked covariances (C, 3, 3)."""
+    s_ts = covariance[:, :2, :2]
+    s_tf = covariance[:, :2, 2]
+    determinant = np.linalg.det(s_ts)
+    scale = np.maximum(np.abs(s_ts).max(axis=(1, 2)) ** 2, 1e-300)
+    regular = np.abs(determinant) > 1e-12 * scale
+    eps = np.full(covariance.shape[0], np.nan)
+    if regular.any():
+        coef = np.linalg.solve(s_ts[regular], s_tf[regular][:, :, None])[:, :, 0]
+        eps[regular] = covariance[regular, 2, 2] - (s_tf[regular] * coef).sum(axis=1)
+    return eps
 
 
 def _duty_factor(recording: GaitRecording, leg: int, start: int, end: int) -> float | None:
