@@ -16,7 +16,7 @@ from rich.table import Table
 
 from planargait import __version__
 from planargait.errors import InputError, PlanarGaitError
-from planargait.gait.reference import HUMAN_ATTRIBUTION, PAPER_PV, human_reference_pv
+from planargait.gait.reference import PAPER_PV, human_reference_pv
 from planargait.gait.report import CYCLE_BASES, GaitReport
 
 app = typer.Typer(
@@ -65,6 +65,7 @@ def analyze(
     cycles: Annotated[str, typer.Option(help=f"Cycle basis: {', '.join(CYCLE_BASES)}.")] = "auto",
     whole: Annotated[bool, typer.Option("--whole", help="Analyse the whole record instead of complete gait cycles.")] = False,
     figures: Annotated[bool, typer.Option(help="Write figures (PNG and SVG).")] = True,
+    human: Annotated[bool, typer.Option(help="Overlay the bundled human trial's curves on a simulated gait's cycle figure.")] = True,
 ) -> None:
     """Analyse a gait: planar covariation, gait events and the gait report.
 
@@ -82,7 +83,7 @@ def analyze(
         raise InputError(f"--max-gap must be >= 0 frames, got {max_gap}")
     options = MarkerOptions(_parse_markers(marker), up_axis, forward_axis, max_gap)
     out_dir = out or Path.cwd() / f"{resolve_input(path).stem}_gait"
-    result = run_analysis(path, out_dir, options, debounce, "whole" if whole else cycles, figures)
+    result = run_analysis(path, out_dir, options, debounce, "whole" if whole else cycles, figures, human_curves=human)
     print_report(result.report)
     console.print(f"wrote {len(result.files)} files to {out_dir}")
 
@@ -103,7 +104,6 @@ def demo(
         result = run_analysis(f"human:{name}", out / name, cycles=cycles)
         console.rule(f"human trial {name}")
         print_report(result.report)
-    console.print(f"[dim]{HUMAN_ATTRIBUTION}[/dim]")
     console.print(f"wrote the reports and figures to {out}")
 
 

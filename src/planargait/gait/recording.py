@@ -32,6 +32,7 @@ class GaitRecording:
         mass_kg: total body mass for the cost of transport, or None.
         fell: whether the recording ended in a fall, or None if unknown.
         notes: remarks carried into the report (choices made, data fixed up).
+        attribution: credit line the data's licence asks for, shown on figures.
     """
 
     source: str
@@ -52,6 +53,7 @@ class GaitRecording:
     mass_kg: float | None = None
     fell: bool | None = None
     notes: list[str] = field(default_factory=list)
+    attribution: str | None = None
 
     @property
     def steps(self) -> int:

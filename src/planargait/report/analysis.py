@@ -50,13 +50,21 @@ def analyze(
     cycles: str = "auto",
     figures: bool = True,
     reference: tuple[GaitRecording, GaitReport] | None = None,
+    human_curves: bool = True,
 ) -> Analysis:
-    """Analyse one file and write its results into ``out_dir``."""
+    """Analyse one file and write its results into ``out_dir``.
+
+    For a simulated trajectory the cycle figure also shows the bundled human
+    trial's curves (``human_curves``), unless another ``reference`` is given.
+    """
     source = resolve_input(str(path))
     recording = load_recording(source, marker_options, min_hold_steps)
     if source.parent == human_trial_path("walk1").parent:
         recording.notes.append(HUMAN_ATTRIBUTION)
+        recording.attribution = HUMAN_ATTRIBUTION
     report = gait_report(recording, cycles=cycles)
+    if reference is None and human_curves and recording.kind == "simulation":
+        reference = human_reference("walk1")
     out_dir = Path(out_dir)
     with _staging(out_dir) as staging:
         report.save(staging / "gait.json")
@@ -73,6 +81,7 @@ def human_reference(name: str = "walk1") -> tuple[GaitRecording, GaitReport]:
     if name not in HUMAN_TRIALS:
         raise ValueError(name)
     recording = load_recording(human_trial_path(name))
+    recording.attribution = HUMAN_ATTRIBUTION
     return recording, gait_report(recording, require_cycles=False)
 
 

@@ -53,7 +53,7 @@ def _leg_samples(recording: GaitRecording, report: GaitReport, leg: int) -> tupl
 
 def elevation_loop_figure(recording: GaitRecording, report: GaitReport, title: str | None = None) -> Figure:
     """The paper's Figs. 5/7: each leg's 3-D loop and its plane, seen edge-on and from above."""
-    figure = plt.figure(figsize=(10, 9.5))
+    figure = plt.figure(figsize=(9, 9))
     for leg, name in enumerate(LEG_NAMES):
         angles, mask = _leg_samples(recording, report, leg)
         used = mask & np.isfinite(angles).all(axis=1)
@@ -69,10 +69,18 @@ def elevation_loop_figure(recording: GaitRecording, report: GaitReport, title: s
         plt.Line2D([], [], color=TOE_OFF_COLOR, marker="o", ls="", label="toe off"),
         plt.Rectangle((0, 0), 1, 1, color=PLANE_COLOR, alpha=0.4, label="least-squares plane"),
     ]
-    figure.legend(handles=handles, loc="lower center", ncol=4, frameon=False)
+    figure.legend(handles=handles, loc="lower center", bbox_to_anchor=(0.5, 0.02), ncol=4, frameon=False)
     figure.suptitle(title or f"Planar covariation: {Path(report.source).name}")
-    figure.subplots_adjust(left=0.02, right=0.98, top=0.9, bottom=0.07, wspace=0.1, hspace=0.2)
+    figure.subplots_adjust(left=0.0, right=1.0, top=0.9, bottom=0.1, wspace=0.0, hspace=0.22)
+    _credit(figure, recording.attribution)
     return figure
+
+
+def _credit(figure: Figure, *lines: str | None) -> None:
+    """Print the data's attribution (a CC BY requirement) at the foot of the figure."""
+    text = "; ".join(dict.fromkeys(line for line in lines if line))
+    if text:
+        figure.text(0.5, 0.005, text, ha="center", va="bottom", fontsize=7, color="0.4", gid="attribution")
 
 
 def _draw_loop(axes, angles: np.ndarray, used: np.ndarray, recording: GaitRecording, leg: int, plane) -> None:
@@ -180,5 +188,6 @@ def cycle_angles_figure(
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=7, frameon=False)
     figure.suptitle(f"Elevation angles over the gait cycle: {Path(report.source).name}")
-    figure.tight_layout()
+    figure.tight_layout(rect=(0, 0.04, 1, 1))
+    _credit(figure, recording.attribution, reference[0].attribution if reference else None)
     return figure
