@@ -55,3 +55,14 @@ def test_save_writes_png_and_svg(tmp_path):
     assert paths[0].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert "<svg" in paths[1].read_text()[:500]
     assert not list(tmp_path.glob(".*"))
+
+
+def test_human_reference_curves_and_attribution():
+    from planargait.report.analysis import human_reference
+
+    recording, report = _data()
+    figure = cycle_angles_figure(recording, report, reference=human_reference("walk1"))
+    assert all(len(a.get_lines()) == 4 for a in figure.axes)  # robot L/R + human L/R
+    credits = [t.get_text() for t in figure.texts if t.get_gid() == "attribution"]
+    assert credits and "CC BY 4.0" in credits[0]
+    assert not [t for t in cycle_angles_figure(recording, report).texts if t.get_gid() == "attribution"]
