@@ -86,6 +86,13 @@ def test_bad_input_one_line_exit_2_no_output(tmp_path, case):
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".out")]
 
 
+def test_fewer_samples_than_a_plane_needs(tmp_path):
+    path, _ = _bad_inputs(tmp_path)["too few samples"]
+    result = run("analyze", path, "--whole", "--out", str(tmp_path / "out"))
+    assert result.returncode == 2 and "at least 3 samples" in result.stderr
+    assert not (tmp_path / "out").exists()
+
+
 def test_standing_still_whole_record_is_zero_variance(tmp_path):
     path, _ = _bad_inputs(tmp_path)["standing still"]
     result = run("analyze", path, "--whole", "--out", str(tmp_path / "out"))
