@@ -107,6 +107,61 @@ def demo(
     console.print(f"wrote the reports and figures to {out}")
 
 
+def _settings_epilog() -> str:
+    from planargait.learn.config import help_table
+
+    lines = ["Every setting (TOML key for --config; dotted key for --set KEY=VALUE; default):", ""]
+    lines += [f"  {key} = {default}: {text}" for key, default, text in help_table()]
+    return "\n\n".join(lines)
+
+
+@app.command(epilog=_settings_epilog())
+def train(
+    preset: Annotated[str | None, typer.Option(help="Reward preset: proposed, comparative, planar_deg, heel_bonus, pv3.")] = None,
+    algo: Annotated[str | None, typer.Option(help="Learner: reinforce (the paper), ppo, sac.")] = None,
+    episodes: Annotated[int | None, typer.Option(help="REINFORCE budget in episodes.")] = None,
+    steps: Annotated[int | None, typer.Option(help="PPO/SAC budget in environment steps.")] = None,
+    seed: Annotated[int | None, typer.Option(help="Random seed.")] = None,
+    envs: Annotated[int | None, typer.Option(help="Parallel environments.")] = None,
+    out: Annotated[Path | None, typer.Option("--out", help="Run folder (default: runs/<preset>-<algo>-s<seed>-<time>).")] = None,
+    config: Annotated[Path | None, typer.Option("--config", help="TOML file with any of the settings below.")] = None,
+    set_: Annotated[list[str], typer.Option("--set", help="Override a setting: KEY=VALUE (dotted keys). Repeatable.")] = [],  # noqa: B006
+    resume: Annotated[Path | None, typer.Option("--resume", help="Continue the run in this folder from its newest checkpoint.")] = None,
+    paper_budget: Annotated[bool, typer.Option("--paper-budget", help="The paper's budget: 500,000 episodes (REINFORCE).")] = False,
+) -> None:
+    """Train a walker: the paper's REINFORCE, or PPO/SAC from Stable-Baselines3.
+
+    Writes a run folder (config.toml, metrics.csv, TensorBoard events,
+    checkpoints/, policy.pt). Ctrl-C or SIGTERM writes a final checkpoint and
+    exits cleanly; continue with --resume RUN_DIR.
+    """
+    from planargait.learn.config import PAPER_EPISODES, TrainConfig, apply_overrides, load_config_file
+    from planargait.learn.runs import RunDir
+    from planargait.learn.trainer import train as run_training
+
+    if resume is not None:
+        settings = RunDir(resume).load_config()
+        if config is not None:
+            raise InputError("--config cannot be combined with --resume; the run keeps its config.toml")
+    else:
+        settings = load_config_file(config) if config is not None else TrainConfig()
+    flags = {"preset": preset, "algo": algo, "episodes": episodes, "steps": steps, "seed": seed, "envs": envs}
+    for name, value in flags.items():
+        if value is not None:
+            setattr(settings, name, value)
+    if paper_budget:
+        settings.episodes = PAPER_EPISODES
+    apply_overrides(settings, set_)
+    result = run_training(settings, out=out, resume=resume)
+    done = result.counters["episodes"] if settings.algo == "reinforce" else result.counters["env_steps"]
+    unit = "episodes" if settings.algo == "reinforce" else "steps"
+    if result.stopped_by:
+        console.print(f"stopped by {result.stopped_by} after {done} {unit}; checkpoint written. "
+                      f"Continue with: planargait train --resume {result.run.path}")
+    else:
+        console.print(f"finished {done} {unit} in {result.wall_time_s:.0f} s; run folder {result.run.path}")
+
+
 def print_report(report: GaitReport) -> None:
     """Per-leg planar covariation table beside the paper's human values, then whole-gait measures."""
     table = Table(

@@ -1,0 +1,270 @@
+"""Training configuration: dataclasses whose field help is the ``--help`` text.
+
+A run is fully described by one :class:`TrainConfig`; ``config.toml`` in the run
+folder holds it and reruns it exactly. Fields are set from a TOML file
+(``--config``), from command-line flags, and from ``--set key=value`` with dotted
+keys (``--set reinforce.gamma=0.995``, ``--set reward_weights.planar=5``,
+``--set env.planar_unit=deg``).
+
+The paper does not give activations, learning rates, gamma or how the variance is
+parameterised; the defaults chosen here are documented field by field.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from planargait.errors import InputError, unknown_name
+
+ALGOS = ("reinforce", "ppo", "sac")
+PAPER_EPISODES = 500_000
+
+
+def _f(default: Any, help: str, **kwargs: Any) -> Any:
+    """A dataclass field with its help text (shown by ``planargait train --help``)."""
+    if isinstance(default, (dict, list)):
+        return field(default_factory=lambda: type(default)(default), metadata={"help": help}, **kwargs)
+    return field(default=default, metadata={"help": help}, **kwargs)
+
+
+@dataclass
+class ReinforceConfig:
+    """The paper's learner: REINFORCE with a state-value baseline (SPEC 1.4)."""
+
+    gamma: float = _f(0.99, "discount factor of the Monte-Carlo return G_t (not given in the paper)")
+    policy_lr: float = _f(1e-4, "RMSprop learning rate of the policy (not given in the paper)")
+    value_lr: float = _f(1e-3, "Adam learning rate of the value network (not given in the paper)")
+    policy_hidden: list = _f([220, 114, 60], "hidden layer sizes of the policy MLP (paper: 220-114-60)")
+    value_hidden: list = _f([220, 33, 5], "hidden layer sizes of the value MLP (paper: 220-33-5)")
+    activation: str = _f("tanh", "hidden activation: tanh, relu or elu (not given in the paper)")
+    log_std_min: float = _f(-5.0, "lower clamp of the state-dependent log standard deviation")
+    log_std_max: float = _f(0.5, "upper clamp of the state-dependent log standard deviation")
+    log_std_init: float = _f(-0.5, "initial log standard deviation (bias of the log-std head)")
+    loss_reduction: str = _f("sum", "per-episode loss: sum over steps (the paper) or mean")
+    normalize_advantages: bool = _f(False, "standardise G_t - V(S_t) within each update (off in the paper)")
+    max_grad_norm: float = _f(0.0, "clip gradient norms to this value; 0 = no clipping (the paper)")
+    normalize_obs: bool = _f(False, "running mean/std observation normalisation (off in the paper)")
+
+
+@dataclass
+class PPOConfig:
+    """Stable-Baselines3 PPO; defaults from the RL Baselines3 Zoo for Walker2DBulletEnv-v0."""
+
+    learning_rate: float = _f(3e-5, "Adam learning rate (Zoo: 3e-5)")
+    n_steps: int = _f(512, "rollout length per environment (Zoo: 512)")
+    batch_size: int = _f(128, "minibatch size (Zoo: 128)")
+    n_epochs: int = _f(20, "epochs per update (Zoo: 20)")
+    gamma: float = _f(0.99, "discount (Zoo: 0.99)")
+    gae_lambda: float = _f(0.92, "GAE lambda (Zoo: 0.92)")
+    clip_range: float = _f(0.4, "initial clip range, decayed linearly to 0 (Zoo: lin_0.4)")
+    ent_coef: float = _f(0.0, "entropy coefficient (Zoo: 0.0)")
+    vf_coef: float = _f(0.5, "value loss coefficient (Zoo: 0.5)")
+    max_grad_norm: float = _f(0.5, "gradient clipping (Zoo: 0.5)")
+    use_sde: bool = _f(True, "generalised state-dependent exploration (Zoo: True)")
+    sde_sample_freq: int = _f(4, "resample the SDE noise every N steps (Zoo: 4)")
+    log_std_init: float = _f(-2.0, "initial log std (Zoo: -2)")
+    net_arch: list = _f([256, 256], "hidden layers of the policy and value MLPs (Zoo: 256-256, ReLU)")
+    normalize_obs: bool = _f(True, "VecNormalize observations, statistics saved with the policy (Zoo: True)")
+
+
+@dataclass
+class SACConfig:
+    """Stable-Baselines3 SAC; defaults from the RL Baselines3 Zoo for Walker2DBulletEnv-v0."""
+
+    learning_rate: float = _f(7.3e-4, "initial learning rate, decayed linearly to 0 (Zoo: lin_7.3e-4)")
+    buffer_size: int = _f(300_000, "replay buffer size (Zoo: 300000)")
+    batch_size: int = _f(256, "minibatch size (Zoo: 256)")
+    gamma: float = _f(0.98, "discount (Zoo: 0.98)")
+    tau: float = _f(0.02, "target smoothing (Zoo: 0.02)")
+    train_freq: int = _f(64, "train every N steps (Zoo: 64)")
+    gradient_steps: int = _f(64, "gradient steps per training (Zoo: 64)")
+    learning_starts: int = _f(10_000, "steps of random actions before learning (Zoo: 10000)")
+    use_sde: bool = _f(True, "generalised state-dependent exploration (Zoo: True)")
+    log_std_init: float = _f(-3.0, "initial log std (Zoo: -3)")
+    net_arch: list = _f([400, 300], "hidden layers of actor and critics (Zoo: 400-300)")
+    normalize_obs: bool = _f(False, "VecNormalize observations (Zoo: False)")
+    save_replay_buffer: bool = _f(True, "keep the replay buffer in checkpoints (exact resume; large files)")
+
+
+@dataclass
+class TrainConfig:
+    """Everything one training run needs; ``config.toml`` of a run holds it."""
+
+    preset: str = _f("proposed", "reward preset: proposed, comparative, planar_deg, heel_bonus, pv3")
+    algo: str = _f("reinforce", "learner: reinforce (the paper), ppo or sac (Stable-Baselines3)")
+    seed: int = _f(0, "seed of networks, action noise and environment resets")
+    episodes: int = _f(200, "reinforce budget in episodes (paper: 500000, see --paper-budget)")
+    steps: int = _f(100_000, "ppo/sac budget in environment steps (the Zoo used 2e6 for PPO)")
+    envs: int = _f(1, "parallel environments (reinforce: episodes per update; ppo/sac: vector env size)")
+    vec_env: str = _f("dummy", "ppo/sac vector env: dummy (in-process, best on 2 cores) or subproc")
+    checkpoint_every_s: float = _f(120.0, "write a checkpoint at least this often (wall seconds)")
+    keep_checkpoints: int = _f(3, "how many checkpoints to keep")
+    log_every_steps: int = _f(4096, "ppo/sac: one metrics.csv row per this many environment steps")
+    torch_threads: int = _f(1, "torch threads (1 is fastest for these small MLPs)")
+    reward_weights: dict = _f({}, "reward weight overrides by term name, e.g. planar = 5.0")
+    env: dict = _f({}, "other WalkerEnv arguments, e.g. planar_unit = 'deg', min_hold_steps = 3")
+    reinforce: ReinforceConfig = field(default_factory=ReinforceConfig, metadata={"help": "REINFORCE settings"})
+    ppo: PPOConfig = field(default_factory=PPOConfig, metadata={"help": "PPO settings"})
+    sac: SACConfig = field(default_factory=SACConfig, metadata={"help": "SAC settings"})
+
+    def validate(self) -> TrainConfig:
+        if self.algo not in ALGOS:
+            raise unknown_name("algorithm", self.algo, ALGOS)
+        from planargait.sim.rewards import PRESETS, TERM_NAMES
+
+        if self.preset not in PRESETS:
+            raise unknown_name("reward preset", self.preset, PRESETS)
+        for term in self.reward_weights:
+            if term not in TERM_NAMES:
+                raise unknown_name("reward term", term, TERM_NAMES)
+        for name, minimum in (("episodes", 1), ("steps", 1), ("envs", 1), ("keep_checkpoints", 1),
+                              ("log_every_steps", 1), ("torch_threads", 1)):
+            if getattr(self, name) < minimum:
+                raise InputError(f"{name} must be >= {minimum}, got {getattr(self, name)}")
+        if self.vec_env not in ("dummy", "subproc"):
+            raise unknown_name("vec_env", self.vec_env, ("dummy", "subproc"))
+        if self.reinforce.activation not in ("tanh", "relu", "elu"):
+            raise unknown_name("activation", self.reinforce.activation, ("tanh", "relu", "elu"))
+        if self.reinforce.loss_reduction not in ("sum", "mean"):
+            raise unknown_name("loss_reduction", self.reinforce.loss_reduction, ("sum", "mean"))
+        return self
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+    def to_toml(self) -> str:
+        return dict_to_toml(self.to_dict())
+
+
+def config_from_dict(data: dict[str, Any], base: TrainConfig | None = None, source: str = "config") -> TrainConfig:
+    """A :class:`TrainConfig` from nested ``data``; unknown keys and wrong types are errors."""
+    config = base if base is not None else TrainConfig()
+    _apply(config, data, prefix="", source=source)
+    return config.validate()
+
+
+def load_config_file(path: str | Path, base: TrainConfig | None = None) -> TrainConfig:
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(f"{path}: no such config file; check the path")
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as error:
+        raise InputError(f"{path}: not valid TOML ({error}); fix the syntax") from None
+    return config_from_dict(data, base, source=str(path))
+
+
+def apply_overrides(config: TrainConfig, items: list[str]) -> TrainConfig:
+    """Apply ``key=value`` strings (dotted keys; values parsed as TOML, else as text)."""
+    for item in items:
+        key, sep, raw = item.partition("=")
+        key = key.strip()
+        if not sep or not key:
+            raise InputError(f"--set {item!r} is not KEY=VALUE; for example --set reinforce.gamma=0.995")
+        try:
+            value = tomllib.loads(f"v = {raw.strip()}")["v"]
+        except tomllib.TOMLDecodeError:
+            value = raw.strip()
+        nested: dict[str, Any] = {}
+        cursor = nested
+        parts = key.split(".")
+        for part in parts[:-1]:
+            cursor = cursor.setdefault(part, {})
+        cursor[parts[-1]] = value
+        _apply(config, nested, prefix="", source="--set")
+    return config.validate()
+
+
+def _apply(target: Any, data: dict[str, Any], prefix: str, source: str) -> None:
+    fields = {f.name: f for f in dataclasses.fields(target)}
+    hints = typing.get_type_hints(type(target))
+    for key, value in data.items():
+        name = f"{prefix}{key}"
+        if key not in fields:
+            raise unknown_name(f"config key in {source}:", name, [f"{prefix}{k}" for k in fields])
+        current = getattr(target, key)
+        if dataclasses.is_dataclass(current):
+            if not isinstance(value, dict):
+                raise InputError(f"{source}: {name} is a table of settings, got {value!r}")
+            _apply(current, value, prefix=f"{name}.", source=source)
+            continue
+        if isinstance(current, dict) and isinstance(value, dict):
+            setattr(target, key, {**current, **value})
+            continue
+        setattr(target, key, _coerce(value, hints[key], name, source))
+
+
+def _coerce(value: Any, kind: Any, name: str, source: str) -> Any:
+    if kind is bool:
+        if isinstance(value, bool):
+            return value
+    elif kind is int:
+        if isinstance(value, int) and not isinstance(value, bool):
+            return value
+        if isinstance(value, float) and value.is_integer():
+            return int(value)
+    elif kind is float:
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            number = float(value)
+            if number == number and abs(number) != float("inf"):
+                return number
+    elif kind is str:
+        if isinstance(value, str):
+            return value
+    elif kind is list:
+        if isinstance(value, list):
+            return value
+    elif kind is dict:
+        if isinstance(value, dict):
+            return value
+    type_name = getattr(kind, "__name__", str(kind))
+    raise InputError(f"{source}: {name} must be a {type_name} (finite), got {value!r}")
+
+
+def dict_to_toml(data: dict[str, Any]) -> str:
+    """Serialise nested dicts of scalars and lists to TOML (tables after scalars)."""
+    lines: list[str] = []
+    _toml_table(data, [], lines)
+    return "\n".join(lines).strip() + "\n"
+
+
+def _toml_table(data: dict[str, Any], path: list[str], lines: list[str]) -> None:
+    scalars = {k: v for k, v in data.items() if not isinstance(v, dict)}
+    tables = {k: v for k, v in data.items() if isinstance(v, dict)}
+    if path and (scalars or not tables):
+        lines.append(f"\n[{'.'.join(path)}]")
+    for key, value in scalars.items():
+        lines.append(f"{key} = {_toml_value(value)}")
+    for key, value in tables.items():
+        _toml_table(value, [*path, key], lines)
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float)):
+        return repr(value)
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    raise TypeError(f"cannot write {value!r} to TOML")
+
+
+def help_table(config: Any | None = None, prefix: str = "") -> list[tuple[str, str, str]]:
+    """(key, default, help) of every field, nested keys dotted: the ``--set`` reference."""
+    config = config if config is not None else TrainConfig()
+    rows = []
+    for item in dataclasses.fields(config):
+        value = getattr(config, item.name)
+        if dataclasses.is_dataclass(value):
+            rows.extend(help_table(value, prefix=f"{prefix}{item.name}."))
+        else:
+            rows.append((f"{prefix}{item.name}", _toml_value(value) if not isinstance(value, dict) else "{}",
+                         item.metadata.get("help", "")))
+    return rows

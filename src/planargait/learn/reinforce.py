@@ -1,0 +1,209 @@
+"""The paper's learner: REINFORCE with a state-value baseline (SPEC 1.4).
+
+Per episode, with Monte-Carlo returns ``G_t = sum_k gamma^(k-1) R_(t+k)``:
+
+- policy loss ``-sum_t log pi(A_t | S_t) (G_t - V(S_t))`` (the baseline is
+  detached), RMSprop;
+- value loss ``sum_t (V(S_t) - G_t)^2``, Adam;
+- both networks updated after every episode, or after a batch of ``envs``
+  episodes collected side by side (their losses averaged).
+
+The policy is a diagonal Gaussian whose mean and log standard deviation both
+come from the state (heads on a shared trunk 22-220-114-60); the log std is
+clamped to ``[log_std_min, log_std_max]``. The environment receives the sampled
+action clipped to [-1, 1]; the log-probability is of the unclipped sample.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import torch
+from stable_baselines3.common.running_mean_std import RunningMeanStd
+from torch import nn
+
+from planargait.learn.config import ReinforceConfig
+
+_ACTIVATIONS = {"tanh": nn.Tanh, "relu": nn.ReLU, "elu": nn.ELU}
+
+
+def mlp(sizes: list[int], activation: str) -> nn.Sequential:
+    layers: list[nn.Module] = []
+    for a, b in zip(sizes[:-1], sizes[1:]):
+        layers += [nn.Linear(a, b), _ACTIVATIONS[activation]()]
+    return nn.Sequential(*layers)
+
+
+class GaussianPolicy(nn.Module):
+    """Diagonal Gaussian policy with state-dependent mean and log std."""
+
+    def __init__(self, obs_dim: int, act_dim: int, config: ReinforceConfig) -> None:
+        super().__init__()
+        self.trunk = mlp([obs_dim, *config.policy_hidden], config.activation)
+        width = config.policy_hidden[-1]
+        self.mean = nn.Linear(width, act_dim)
+        self.log_std = nn.Linear(width, act_dim)
+        nn.init.zeros_(self.log_std.weight)
+        nn.init.constant_(self.log_std.bias, config.log_std_init)
+        nn.init.uniform_(self.mean.weight, -1e-3, 1e-3)
+        nn.init.zeros_(self.mean.bias)
+        self.log_std_min = config.log_std_min
+        self.log_std_max = config.log_std_max
+
+    def forward(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        hidden = self.trunk(obs)
+        log_std = self.log_std(hidden).clamp(self.log_std_min, self.log_std_max)
+        return self.mean(hidden), log_std
+
+    def distribution(self, obs: torch.Tensor) -> torch.distributions.Normal:
+        mean, log_std = self(obs)
+        return torch.distributions.Normal(mean, log_std.exp())
+
+
+class ValueNet(nn.Module):
+    def __init__(self, obs_dim: int, config: ReinforceConfig) -> None:
+        super().__init__()
+        self.body = nn.Sequential(mlp([obs_dim, *config.value_hidden], config.activation),
+                                  nn.Linear(config.value_hidden[-1], 1))
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        return self.body(obs).squeeze(-1)
+
+
+def discounted_returns(rewards: np.ndarray, gamma: float) -> np.ndarray:
+    """``G_t = R_(t+1) + gamma R_(t+2) + ...`` for one episode (rewards[t] = R_(t+1))."""
+    returns = np.zeros(len(rewards), dtype=np.float64)
+    running = 0.0
+    for t in range(len(rewards) - 1, -1, -1):
+        running = rewards[t] + gamma * running
+        returns[t] = running
+    return returns
+
+
+def reinforce_losses(
+    log_probs: torch.Tensor,
+    values: torch.Tensor,
+    advantages: torch.Tensor,
+    returns: torch.Tensor,
+    lengths: list[int],
+    reduction: str = "sum",
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """Policy loss ``-sum_t log pi (G_t - V)`` and value loss ``sum_t (V - G_t)^2``.
+
+    Per episode (sum over its steps, or mean with ``reduction="mean"``), then
+    averaged over the episodes of the batch. ``advantages`` must not carry a
+    gradient into the value network (pass ``returns - values.detach()``).
+    """
+
+    def per_episode(per_step: torch.Tensor) -> torch.Tensor:
+        chunks = torch.split(per_step, lengths)
+        reduce = torch.sum if reduction == "sum" else torch.mean
+        return torch.stack([reduce(chunk) for chunk in chunks]).mean()
+
+    return per_episode(-log_probs * advantages), per_episode((values - returns) ** 2)
+
+
+@dataclass
+class Episode:
+    """One collected episode: observations (as seen by the policy), sampled actions, rewards."""
+
+    obs: np.ndarray
+    actions: np.ndarray
+    rewards: np.ndarray
+    terms: dict[str, float] = field(default_factory=dict)
+    terminated: bool = False
+    raw_obs: np.ndarray | None = None
+
+    @property
+    def length(self) -> int:
+        return int(self.rewards.shape[0])
+
+
+class Reinforce:
+    """Networks, optimisers, observation normaliser and action-noise generator of one learner."""
+
+    def __init__(self, obs_dim: int, act_dim: int, config: ReinforceConfig, seed: int) -> None:
+        self.config = config
+        self.obs_dim, self.act_dim = obs_dim, act_dim
+        torch.manual_seed(seed)
+        self.policy = GaussianPolicy(obs_dim, act_dim, config)
+        self.value = ValueNet(obs_dim, config)
+        self.policy_optimizer = torch.optim.RMSprop(self.policy.parameters(), lr=config.policy_lr)
+        self.value_optimizer = torch.optim.Adam(self.value.parameters(), lr=config.value_lr)
+        self.generator = torch.Generator().manual_seed(seed)
+        self.obs_rms = RunningMeanStd(shape=(obs_dim,)) if config.normalize_obs else None
+
+    # -- acting ---------------------------------------------------------------
+
+    def normalize(self, obs: np.ndarray) -> np.ndarray:
+        if self.obs_rms is None:
+            return np.asarray(obs, dtype=np.float32)
+        return ((obs - self.obs_rms.mean) / np.sqrt(self.obs_rms.var + 1e-8)).clip(-10, 10).astype(np.float32)
+
+    @torch.no_grad()
+    def sample(self, obs_norm: np.ndarray) -> np.ndarray:
+        mean, log_std = self.policy(torch.as_tensor(obs_norm))
+        noise = torch.randn(mean.shape, generator=self.generator)
+        return (mean + log_std.exp() * noise).numpy()
+
+    @torch.no_grad()
+    def mean_action(self, obs_norm: np.ndarray) -> np.ndarray:
+        return self.policy(torch.as_tensor(obs_norm))[0].numpy()
+
+    # -- learning -------------------------------------------------------------
+
+    def update(self, episodes: list[Episode]) -> dict[str, float]:
+        """One gradient step of each network on a batch of whole episodes."""
+        obs = torch.as_tensor(np.concatenate([e.obs for e in episodes]), dtype=torch.float32)
+        actions = torch.as_tensor(np.concatenate([e.actions for e in episodes]), dtype=torch.float32)
+        returns = torch.as_tensor(
+            np.concatenate([discounted_returns(e.rewards, self.config.gamma) for e in episodes]), dtype=torch.float32
+        )
+        lengths = [e.length for e in episodes]
+        values = self.value(obs)
+        advantages = returns - values.detach()
+        if self.config.normalize_advantages and advantages.numel() > 1:
+            advantages = (advantages - advantages.mean()) / (advantages.std() + 1e-8)
+        log_probs = self.policy.distribution(obs).log_prob(actions).sum(-1)
+        policy_loss, value_loss = reinforce_losses(
+            log_probs, values, advantages, returns, lengths, self.config.loss_reduction
+        )
+        self._step(self.policy_optimizer, policy_loss, self.policy)
+        self._step(self.value_optimizer, value_loss, self.value)
+        if self.obs_rms is not None:
+            self.obs_rms.update(np.concatenate([e.raw_obs for e in episodes]))
+        return {"policy_loss": policy_loss.item(), "value_loss": value_loss.item()}
+
+    def _step(self, optimizer: torch.optim.Optimizer, loss: torch.Tensor, module: nn.Module) -> None:
+        optimizer.zero_grad()
+        loss.backward()
+        if self.config.max_grad_norm > 0:
+            nn.utils.clip_grad_norm_(module.parameters(), self.config.max_grad_norm)
+        optimizer.step()
+
+    # -- state ------------------------------------------------------------------
+
+    def state_dict(self) -> dict:
+        return {
+            "policy": self.policy.state_dict(),
+            "value": self.value.state_dict(),
+            "policy_optimizer": self.policy_optimizer.state_dict(),
+            "value_optimizer": self.value_optimizer.state_dict(),
+            "generator": self.generator.get_state(),
+            "obs_rms": None if self.obs_rms is None else _rms_state(self.obs_rms),
+        }
+
+    def load_state_dict(self, state: dict) -> None:
+        self.policy.load_state_dict(state["policy"])
+        self.value.load_state_dict(state["value"])
+        self.policy_optimizer.load_state_dict(state["policy_optimizer"])
+        self.value_optimizer.load_state_dict(state["value_optimizer"])
+        self.generator.set_state(state["generator"])
+        if self.obs_rms is not None and state.get("obs_rms") is not None:
+            self.obs_rms.mean, self.obs_rms.var, self.obs_rms.count = (
+                state["obs_rms"]["mean"], state["obs_rms"]["var"], state["obs_rms"]["count"])
+
+
+def _rms_state(rms: RunningMeanStd) -> dict:
+    return {"mean": rms.mean.copy(), "var": rms.var.copy(), "count": float(rms.count)}

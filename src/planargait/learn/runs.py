@@ -1,0 +1,163 @@
+"""The run folder (SPEC 4): config, metrics, TensorBoard, checkpoints, final policy.
+
+::
+
+    RUN/
+      config.toml        everything needed to rerun (written first, atomically)
+      metrics.csv        one row per update: counters, losses, each reward term
+      tb/                TensorBoard events
+      checkpoints/       ckpt_<env steps>.pt, checksummed, written atomically
+      policy.pt          the final policy, loadable by planargait.load_policy
+
+A checkpoint records how many metrics rows existed when it was written; a
+resumed run cuts ``metrics.csv`` back to that many rows, so a kill never leaves
+duplicated or torn rows, and TensorBoard is told to purge events past that step.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import hashlib
+import io
+import math
+import os
+import signal
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import torch
+
+from planargait.atomic import atomic_path, atomic_write_text
+from planargait.errors import InputError
+from planargait.learn.config import TrainConfig, load_config_file
+
+CHECKPOINT_MAGIC = b"PLANARGAIT-CKPT-1\n"
+TERM_NAMES = ("alive", "progress", "joint", "planar", "electricity", "torque", "heel_bonus", "pv3")
+METRIC_COLUMNS = (
+    "env_steps", "episodes", "updates", "return", "episode_length", "policy_loss", "value_loss",
+    *(f"reward_{term}" for term in TERM_NAMES), "wall_time_s",
+)
+
+
+class RunDir:
+    """Paths and files of one run folder."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        self.config_path = self.path / "config.toml"
+        self.metrics_path = self.path / "metrics.csv"
+        self.tb_path = self.path / "tb"
+        self.checkpoints_path = self.path / "checkpoints"
+        self.policy_path = self.path / "policy.pt"
+
+    def is_run(self) -> bool:
+        return self.config_path.is_file()
+
+    def create(self, config: TrainConfig) -> None:
+        """Make a new run folder; refuses one that already holds a run."""
+        if self.is_run():
+            raise InputError(f"{self.path} already holds a run; resume it with --resume {self.path} or pick another --out")
+        self.checkpoints_path.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(self.config_path, config.to_toml())
+        atomic_write_text(self.metrics_path, ",".join(METRIC_COLUMNS) + "\n")
+
+    def load_config(self) -> TrainConfig:
+        if not self.is_run():
+            raise InputError(f"{self.path}: not a run folder (no config.toml); give the folder a training run wrote")
+        return load_config_file(self.config_path)
+
+    # -- metrics -------------------------------------------------------------
+
+    def append_metrics(self, row: dict[str, Any]) -> None:
+        """Append one row and flush it to disk (one line per update: cheap)."""
+        with open(self.metrics_path, "a", newline="") as handle:
+            csv.writer(handle, lineterminator="\n").writerow([_cell(row.get(c)) for c in METRIC_COLUMNS])
+            handle.flush()
+            os.fsync(handle.fileno())
+
+    def metrics_rows(self) -> int:
+        if not self.metrics_path.exists():
+            return 0
+        with open(self.metrics_path, newline="") as handle:
+            return max(sum(1 for _ in handle) - 1, 0)
+
+    def truncate_metrics(self, rows: int) -> None:
+        """Keep the header and the first ``rows`` complete rows (drops a torn last line)."""
+        lines = self.metrics_path.read_text().splitlines(keepends=True) if self.metrics_path.exists() else []
+        header = ",".join(METRIC_COLUMNS) + "\n"
+        kept = [line for line in lines[1 : rows + 1] if line.endswith("\n")]
+        atomic_write_text(self.metrics_path, header + "".join(kept))
+
+    # -- checkpoints -----------------------------------------------------------
+
+    def save_checkpoint(self, state: dict[str, Any], step: int, keep: int) -> Path:
+        """Write ``state`` as ``checkpoints/ckpt_<step>.pt`` (checksummed, atomic); prune old ones."""
+        buffer = io.BytesIO()
+        torch.save(state, buffer)
+        payload = buffer.getvalue()
+        path = self.checkpoints_path / f"ckpt_{step:012d}.pt"
+        with atomic_path(path) as tmp:
+            tmp.write_bytes(CHECKPOINT_MAGIC + hashlib.sha256(payload).hexdigest().encode() + b"\n" + payload)
+        for old in self.checkpoints()[:-keep]:
+            old.unlink(missing_ok=True)
+        return path
+
+    def checkpoints(self) -> list[Path]:
+        return sorted(self.checkpoints_path.glob("ckpt_*.pt")) if self.checkpoints_path.exists() else []
+
+    def latest_checkpoint(self, warn=print) -> tuple[Path, dict[str, Any]] | None:
+        """The newest checkpoint that passes its checksum; damaged ones are reported and skipped."""
+        for path in reversed(self.checkpoints()):
+            try:
+                return path, read_checkpoint(path)
+            except InputError as error:
+                warn(f"warning: {error}; trying an older checkpoint")
+        return None
+
+
+def read_checkpoint(path: str | Path) -> dict[str, Any]:
+    """Load a checkpoint written by :meth:`RunDir.save_checkpoint`, verifying its checksum."""
+    path = Path(path)
+    try:
+        data = path.read_bytes()
+    except OSError as error:
+        raise InputError(f"{path}: cannot be read ({error.strerror})") from None
+    if not data.startswith(CHECKPOINT_MAGIC):
+        raise InputError(f"{path}: not a planargait checkpoint")
+    digest, _, payload = data[len(CHECKPOINT_MAGIC) :].partition(b"\n")
+    if hashlib.sha256(payload).hexdigest().encode() != digest:
+        raise InputError(f"{path}: checkpoint is damaged (checksum mismatch, e.g. a partial write)")
+    return torch.load(io.BytesIO(payload), map_location="cpu", weights_only=False)
+
+
+def _cell(value: Any) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, float):
+        return "" if math.isnan(value) else f"{value:.6g}"
+    return str(value)
+
+
+class StopFlag:
+    """Set by SIGINT or SIGTERM while installed: the learner finishes its update, checkpoints, exits."""
+
+    def __init__(self) -> None:
+        self.requested = False
+        self.signal_name: str | None = None
+
+    def _handler(self, signum, frame) -> None:
+        self.requested = True
+        self.signal_name = signal.Signals(signum).name
+
+    @contextlib.contextmanager
+    def installed(self) -> Iterator[StopFlag]:
+        previous = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
+        for sig in previous:
+            signal.signal(sig, self._handler)
+        try:
+            yield self
+        finally:
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)

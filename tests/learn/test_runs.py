@@ -1,0 +1,54 @@
+import pytest
+
+from planargait.errors import InputError
+from planargait.learn.config import TrainConfig
+from planargait.learn.runs import METRIC_COLUMNS, RunDir, read_checkpoint
+
+
+def test_checkpoints_are_checksummed_and_damage_falls_back(tmp_path):
+    run = RunDir(tmp_path / "run")
+    run.create(TrainConfig())
+    for step in (10, 20, 30):
+        run.save_checkpoint({"step": step}, step, keep=3)
+    assert [read_checkpoint(p)["step"] for p in run.checkpoints()] == [10, 20, 30]
+    newest = run.checkpoints()[-1]
+    newest.write_bytes(newest.read_bytes()[:-5])  # a partial write
+    with pytest.raises(InputError, match="damaged"):
+        read_checkpoint(newest)
+    warnings = []
+    path, state = run.latest_checkpoint(warn=warnings.append)
+    assert state["step"] == 20 and "damaged" in warnings[0]
+    (run.checkpoints()[0]).write_bytes(b"garbage")
+    with pytest.raises(InputError, match="not a planargait checkpoint"):
+        read_checkpoint(run.checkpoints()[0])
+
+
+def test_old_checkpoints_are_pruned(tmp_path):
+    run = RunDir(tmp_path / "run")
+    run.create(TrainConfig())
+    for step in range(5):
+        run.save_checkpoint({"step": step}, step, keep=2)
+    assert [read_checkpoint(p)["step"] for p in run.checkpoints()] == [3, 4]
+
+
+def test_metrics_truncation_drops_extra_and_torn_rows(tmp_path):
+    run = RunDir(tmp_path / "run")
+    run.create(TrainConfig())
+    for step in range(4):
+        run.append_metrics({"env_steps": step, "episodes": step})
+    with open(run.metrics_path, "a") as handle:
+        handle.write("99,99,9")  # torn by a kill
+    run.truncate_metrics(2)
+    lines = run.metrics_path.read_text().splitlines()
+    assert lines[0] == ",".join(METRIC_COLUMNS) and [line.split(",")[0] for line in lines[1:]] == ["0", "1"]
+
+
+def test_existing_run_is_refused_and_untouched(tmp_path):
+    run = RunDir(tmp_path / "run")
+    run.create(TrainConfig(seed=3))
+    before = run.config_path.read_text()
+    with pytest.raises(InputError, match="already holds a run"):
+        RunDir(tmp_path / "run").create(TrainConfig())
+    assert run.config_path.read_text() == before
+    with pytest.raises(InputError, match="not a run folder"):
+        RunDir(tmp_path / "nothing").load_config()

@@ -1,0 +1,158 @@
+"""Smoke runs of every learner on tiny budgets, resume, load_policy and the train command."""
+
+import csv
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+import torch
+
+from planargait.errors import InputError
+from planargait.learn import TrainConfig, load_policy, train
+from planargait.learn.config import apply_overrides
+from planargait.learn.runs import RunDir, read_checkpoint
+
+TINY_SB3 = ["ppo.n_steps=64", "ppo.batch_size=64", "ppo.n_epochs=2", "ppo.net_arch=[32, 32]",
+            "sac.learning_starts=64", "sac.train_freq=16", "sac.gradient_steps=4", "sac.batch_size=32",
+            "sac.buffer_size=1000", "sac.net_arch=[32, 32]"]
+
+
+def _rows(run):
+    with open(run.metrics_path) as handle:
+        return list(csv.DictReader(handle))
+
+
+def _run_files_written(run):
+    assert run.config_path.is_file() and run.policy_path.is_file()
+    assert run.checkpoints() and list(run.tb_path.glob("events.out.tfevents.*"))
+    rows = _rows(run)
+    assert rows and all(np.isfinite(float(r["policy_loss"])) for r in rows if r["policy_loss"])
+    return rows
+
+
+def test_reinforce_smoke_changes_parameters(tmp_path):
+    config = TrainConfig(episodes=4, envs=2)
+    result = train(config, out=tmp_path / "run")
+    rows = _run_files_written(result.run)
+    assert [int(r["episodes"]) for r in rows] == [2, 4]
+    assert {"reward_alive", "reward_planar", "wall_time_s"} <= set(rows[0])
+    state = read_checkpoint(result.run.checkpoints()[-1])
+    initial = TrainConfig()
+    from planargait.learn.reinforce import Reinforce
+
+    fresh = Reinforce(22, 6, initial.reinforce, initial.seed).policy.state_dict()
+    assert any(not torch.equal(fresh[k], state["learner"]["policy"][k]) for k in fresh)
+    policy = load_policy(result.run.path)
+    assert policy.algo == "reinforce" and policy.act(np.zeros(22)).shape == (6,)
+    assert policy.act(np.zeros((3, 22))).shape == (3, 6)
+
+
+def test_reinforce_resume_equals_an_uninterrupted_run(tmp_path):
+    straight = train(TrainConfig(episodes=6, envs=2), out=tmp_path / "straight")
+    first = train(TrainConfig(episodes=2, envs=2), out=tmp_path / "resumed")
+    assert first.finished
+    second = train(TrainConfig(episodes=6, envs=2), resume=tmp_path / "resumed")
+    assert second.counters == straight.counters
+    a = read_checkpoint(straight.run.checkpoints()[-1])["learner"]["policy"]
+    b = read_checkpoint(second.run.checkpoints()[-1])["learner"]["policy"]
+    assert all(torch.equal(a[k], b[k]) for k in a)
+    drop = ("wall_time_s",)
+    strip = lambda rows: [{k: v for k, v in r.items() if k not in drop} for r in rows]  # noqa: E731
+    assert strip(_rows(straight.run)) == strip(_rows(second.run))
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac"])
+def test_sb3_smoke(tmp_path, algo):
+    config = apply_overrides(TrainConfig(algo=algo, steps=256, envs=2, log_every_steps=64), TINY_SB3)
+    result = train(config, out=tmp_path / "run")
+    assert result.finished and result.counters["env_steps"] >= 256
+    rows = _run_files_written(result.run)
+    assert int(rows[-1]["env_steps"]) >= 256
+    policy = load_policy(result.run.policy_path)
+    assert policy.algo == algo and policy.act(np.zeros(22)).shape == (6,)
+    assert np.all(np.abs(policy.act(np.full((5, 22), 3.0))) <= 1)
+    from_checkpoint = load_policy(result.run.checkpoints()[-1])
+    np.testing.assert_allclose(from_checkpoint.act(np.zeros(22)), policy.act(np.zeros(22)), atol=1e-6)
+    resumed = train(apply_overrides(TrainConfig(algo=algo, steps=384, envs=2, log_every_steps=64), TINY_SB3),
+                    resume=result.run.path)
+    assert resumed.counters["env_steps"] >= 384
+    steps = [int(r["env_steps"]) for r in _rows(resumed.run)]
+    assert steps == sorted(steps) and len(steps) == len(set(steps))
+
+
+def test_mismatched_checkpoint_and_bad_policy_files(tmp_path):
+    result = train(TrainConfig(episodes=1), out=tmp_path / "run")
+    with pytest.raises(InputError, match="algo is 'reinforce' in the run"):
+        train(TrainConfig(algo="ppo"), resume=result.run.path)
+    state = read_checkpoint(result.run.checkpoints()[-1])
+    state["obs_dim"] = 17
+    result.run.save_checkpoint(state, 10**9, keep=5)
+    with pytest.raises(InputError, match="observations of size 17"):
+        train(TrainConfig(episodes=2), resume=result.run.path)
+    policy = load_policy(result.run.policy_path)
+    with pytest.raises(InputError, match="size 22"):
+        policy.act(np.zeros(17))
+    (tmp_path / "junk.pt").write_bytes(b"junk")
+    with pytest.raises(InputError, match="not a readable policy file"):
+        load_policy(tmp_path / "junk.pt")
+    with pytest.raises(InputError, match="no such policy"):
+        load_policy(tmp_path / "missing.pt")
+
+
+def _cli(*args, **kwargs):
+    return subprocess.Popen([sys.executable, "-m", "planargait.cli", "train", *args],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kwargs)
+
+
+def test_sigterm_writes_a_checkpoint_and_resume_finishes(tmp_path):
+    out = tmp_path / "run"
+    process = _cli("--episodes", "100000", "--out", str(out), "--set", "checkpoint_every_s=1000")
+    run = RunDir(out)
+    deadline = time.time() + 60
+    while time.time() < deadline and run.metrics_rows() < 3:
+        time.sleep(0.2)
+    process.send_signal(signal.SIGTERM)
+    stdout, stderr = process.communicate(timeout=60)
+    assert process.returncode == 0, stderr
+    assert "stopped by SIGTERM" in stdout
+    state = read_checkpoint(run.checkpoints()[-1])
+    done = state["counters"]["episodes"]
+    assert done >= 3 and state["metrics_rows"] == run.metrics_rows() == done
+    resumed = _cli("--resume", str(out), "--episodes", str(done + 2))
+    stdout, stderr = resumed.communicate(timeout=120)
+    assert resumed.returncode == 0, stderr
+    assert [int(r["episodes"]) for r in _rows(run)] == list(range(1, done + 3))
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--preset", "walk"], "unknown reward preset"),
+        (["--algo", "dqn"], "unknown algorithm"),
+        (["--set", "reinforce.gama=1"], "unknown config key"),
+        (["--set", "episodes=lots"], "must be a int"),
+        (["--config", "missing.toml"], "no such config file"),
+        (["--resume", "nowhere"], "not a run folder"),
+        (["--set", "env.bogus=1"], "unknown WalkerEnv argument"),
+    ],
+)
+def test_train_bad_input_one_line_exit_2(tmp_path, args, message):
+    process = _cli(*args, "--out", str(tmp_path / "run"), cwd=tmp_path)
+    stdout, stderr = process.communicate(timeout=60)
+    assert process.returncode == 2
+    assert len(stderr.strip().splitlines()) == 1 and message in stderr
+    assert not (tmp_path / "run").exists()
+
+
+def test_train_into_an_existing_run_leaves_it_untouched(tmp_path):
+    result = train(TrainConfig(episodes=1), out=tmp_path / "run")
+    before = {p: p.read_bytes() for p in result.run.path.rglob("*") if p.is_file()}
+    process = _cli("--episodes", "1", "--out", str(result.run.path))
+    _, stderr = process.communicate(timeout=60)
+    assert process.returncode == 2 and "already holds a run" in stderr
+    after = {p: p.read_bytes() for p in result.run.path.rglob("*") if p.is_file()}
+    assert before == after
