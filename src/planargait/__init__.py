@@ -8,3 +8,21 @@ analysis, NumPy/SciPy only) -> simulation -> learning -> :mod:`planargait.report
 """
 
 __version__ = "0.1.0"
+
+
+def __getattr__(name: str):
+    # Lazy: importing planargait (or planargait.gait) must not import torch.
+    if name == "load_policy":
+        from planargait.learn.policy import load_policy
+
+        return load_policy
+    raise AttributeError(f"module 'planargait' has no attribute {name!r}")
+
+
+def _register() -> None:
+    from planargait.sim import register_envs
+
+    register_envs()
+
+
+_register()

@@ -68,11 +68,18 @@ def test_reinforce_resume_equals_an_uninterrupted_run(tmp_path):
 @pytest.mark.parametrize("algo", ["ppo", "sac"])
 def test_sb3_smoke(tmp_path, algo):
     config = apply_overrides(TrainConfig(algo=algo, steps=256, envs=2, log_every_steps=64), TINY_SB3)
+    from planargait.learn.sb3 import build_model, build_vec_env
+
+    venv = build_vec_env(config)
+    initial = {k: v.clone() for k, v in build_model(config, venv).policy.state_dict().items()}
+    venv.close()
     result = train(config, out=tmp_path / "run")
     assert result.finished and result.counters["env_steps"] >= 256
     rows = _run_files_written(result.run)
     assert int(rows[-1]["env_steps"]) >= 256
     policy = load_policy(result.run.policy_path)
+    trained = policy._model.policy.state_dict()
+    assert any(not torch.equal(initial[k], trained[k]) for k in initial)
     assert policy.algo == algo and policy.act(np.zeros(22)).shape == (6,)
     assert np.all(np.abs(policy.act(np.full((5, 22), 3.0))) <= 1)
     from_checkpoint = load_policy(result.run.checkpoints()[-1])
@@ -101,6 +108,10 @@ def test_mismatched_checkpoint_and_bad_policy_files(tmp_path):
         load_policy(tmp_path / "junk.pt")
     with pytest.raises(InputError, match="no such policy"):
         load_policy(tmp_path / "missing.pt")
+    for checkpoint in result.run.checkpoints():
+        checkpoint.unlink()
+    with pytest.raises(InputError, match="no valid checkpoint"):
+        train(TrainConfig(episodes=2), resume=result.run.path)
 
 
 def _cli(*args, **kwargs):
@@ -137,10 +148,12 @@ def test_sigterm_writes_a_checkpoint_and_resume_finishes(tmp_path):
         (["--set", "episodes=lots"], "must be a int"),
         (["--config", "missing.toml"], "no such config file"),
         (["--resume", "nowhere"], "not a run folder"),
+        (["--config", "bad.toml"], "not valid TOML"),
         (["--set", "env.bogus=1"], "unknown WalkerEnv argument"),
     ],
 )
 def test_train_bad_input_one_line_exit_2(tmp_path, args, message):
+    (tmp_path / "bad.toml").write_text("episodes = = 3\n")
     process = _cli(*args, "--out", str(tmp_path / "run"), cwd=tmp_path)
     stdout, stderr = process.communicate(timeout=60)
     assert process.returncode == 2

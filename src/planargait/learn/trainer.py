@@ -77,7 +77,7 @@ def default_run_dir(config: TrainConfig) -> Path:
     return Path("runs") / f"{config.preset}-{config.algo}-s{config.seed}-{time.strftime('%Y%m%d-%H%M%S')}"
 
 
-def _resume_checkpoint(run: RunDir, stored: TrainConfig, config: TrainConfig) -> dict | None:
+def _resume_checkpoint(run: RunDir, stored: TrainConfig, config: TrainConfig) -> dict:
     for name in ("algo", "preset", "seed", "reward_weights", "env"):
         if getattr(stored, name) != getattr(config, name):
             raise InputError(
@@ -86,7 +86,9 @@ def _resume_checkpoint(run: RunDir, stored: TrainConfig, config: TrainConfig) ->
             )
     found = run.latest_checkpoint()
     if found is None:
-        return None
+        raise InputError(
+            f"--resume {run.path}: no valid checkpoint in {run.checkpoints_path}; start a new run with --out"
+        )
     return found[1]
 
 
