@@ -115,3 +115,12 @@ def test_zeni_on_a_synthetic_walk():
     heel_gappy[225:235] = np.nan  # a 10-sample gap between two strikes
     strikes_gappy, _ = zeni_events(heel_gappy, toe, sacrum, rate)
     np.testing.assert_allclose(t[strikes_gappy], [1, 2, 3, 4], atol=0.011)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.floats(0, 1), st.floats(0, 1))
+def test_scalar_and_vector_strike_kinds_agree(a, b):
+    from planargait.gait.events import _strike_kind
+
+    lo, hi = min(a, b), max(a, b)
+    assert _strike_kind(lo, hi) == str(classify_strike(lo, hi))

@@ -24,6 +24,7 @@ toe-to-sacrum distance.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -171,32 +172,34 @@ class StreamingContactEvents:
         self.reset()
 
     def reset(self) -> None:
-        self._state: np.ndarray | None = None
-        self._run = np.zeros(self.n_legs, dtype=int)
-        self._pending_span = np.full((self.n_legs, 2), np.nan)
-        self._previous_span = np.full((self.n_legs, 2), np.nan)
+        # Plain Python lists: this runs every control step on two legs, where numpy's
+        # per-call overhead would cost more than the work.
+        self._state: list[bool] | None = None
+        self._run = [0] * self.n_legs
+        self._pending_span = [(math.nan, math.nan)] * self.n_legs
+        self._previous_span = [(math.nan, math.nan)] * self.n_legs
 
     @property
     def contact(self) -> np.ndarray | None:
         """The debounced contact state (None before the first update)."""
-        return None if self._state is None else self._state.copy()
+        return None if self._state is None else np.array(self._state, dtype=bool)
 
-    def update(self, contact: np.ndarray, s_min: np.ndarray, s_max: np.ndarray) -> list[LegEvent]:
-        raw = np.asarray(contact, dtype=bool)
-        span = np.column_stack([np.asarray(s_min, float), np.asarray(s_max, float)])
+    def update(self, contact, s_min, s_max) -> list[LegEvent]:
+        raw = [bool(c) for c in contact]
+        span = [(float(lo), float(hi)) for lo, hi in zip(s_min, s_max)]
         if self._state is None:
-            self._state = raw.copy()
+            self._state = list(raw)
         events: list[LegEvent] = []
         for leg in range(self.n_legs):
             if raw[leg] == self._state[leg]:
                 self._run[leg] = 0
-            else:
-                if self._run[leg] == 0:
-                    # Touchdown: this step's span; liftoff: the last step in contact.
-                    self._pending_span[leg] = span[leg] if raw[leg] else self._previous_span[leg]
-                self._run[leg] += 1
-                if self._run[leg] >= self.min_hold_steps:
-                    events.append(self._confirm(leg, bool(raw[leg])))
+                continue
+            if self._run[leg] == 0:
+                # Touchdown: this step's span; liftoff: the last step in contact.
+                self._pending_span[leg] = span[leg] if raw[leg] else self._previous_span[leg]
+            self._run[leg] += 1
+            if self._run[leg] >= self.min_hold_steps:
+                events.append(self._confirm(leg, raw[leg]))
         self._previous_span = span
         return events
 
@@ -205,7 +208,7 @@ class StreamingContactEvents:
         self._run[leg] = 0
         s_lo, s_hi = self._pending_span[leg]
         if touchdown:
-            strike = str(classify_strike(s_lo, s_hi))
+            strike = _strike_kind(s_lo, s_hi)
         else:
             strike = "toe" if s_lo >= TOE_MIN_S else ""
         return LegEvent(
@@ -213,9 +216,22 @@ class StreamingContactEvents:
             kind="touchdown" if touchdown else "liftoff",
             strike=strike,
             delay_steps=self.min_hold_steps - 1,
-            s_min=float(s_lo),
-            s_max=float(s_hi),
+            s_min=s_lo,
+            s_max=s_hi,
         )
+
+
+def _strike_kind(s_min: float, s_max: float) -> str:
+    """Scalar :func:`classify_strike` (same rules, same order of precedence)."""
+    if not (math.isfinite(s_min) and math.isfinite(s_max)):
+        return ""
+    if s_min >= TOE_MIN_S:
+        return "toe"
+    if s_max <= HEEL_MAX_S:
+        return "heel"
+    if s_min <= HEEL_MAX_S and s_max >= TOE_MIN_S:
+        return "flat"
+    return "mid"
 
 
 def zeni_events(

@@ -21,6 +21,7 @@ __all__ = [
     "TrajectoryRecorder",
     "WalkerEnv",
     "make_env",
+    "pose_qpos",
     "register_envs",
 ]
 
@@ -29,6 +30,7 @@ _LAZY = {
     "TrajectoryRecorder": ("planargait.sim.recorder", "TrajectoryRecorder"),
     "PRESETS": ("planargait.sim.rewards", "PRESETS"),
     "TERM_NAMES": ("planargait.sim.rewards", "TERM_NAMES"),
+    "pose_qpos": ("planargait.sim.robot", "pose_qpos"),
 }
 
 

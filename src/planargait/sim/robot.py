@@ -156,3 +156,50 @@ def load_walker(client, ranges_deg: Mapping[str, tuple[float, float]]) -> int:
 def body_mass_kg(client, body: int) -> float:
     """Total mass of the walker."""
     return float(sum(client.getDynamicsInfo(body, link)[0] for link in range(-1, N_LINKS)))
+
+
+THIGH_LENGTH_M = 0.45
+SHANK_LENGTH_M = 0.5
+HIP_HEIGHT_M = 1.05  # hip above the root z slide's zero, at zero pitch
+
+
+def pose_qpos(
+    hip_deg: float | tuple[float, float] = 0.0,
+    knee_deg: float | tuple[float, float] = 0.0,
+    ankle_deg: float | tuple[float, float] = 0.0,
+    clearance_m: float = 0.02,
+    pitch_rad: float = 0.0,
+    x_m: float = 0.0,
+) -> "list[float]":
+    """Generalized coordinates that place the robot with its lowest foot point ``clearance_m`` above the ground.
+
+    For ``WalkerEnv.reset(options={"qpos": ...})`` or ``WalkerEnv.set_state``:
+    joint angles in the walker's coordinates (hip flexion +, knee flexion -,
+    ankle dorsiflexion +), each one value for both legs or ``(left, right)``;
+    the torso pitched by ``pitch_rad`` (+ forward) about the model's pitch hinge.
+    A foot dropped toes-up is ``ankle_deg=20``, flat ``0``, toes-down ``-30``.
+
+    Returns:
+        ``[x, z, pitch, left hip, knee, ankle, right hip, knee, ankle]`` (m, rad).
+    """
+    def pair(value):
+        if isinstance(value, (int, float)):
+            return (float(value), float(value))
+        left, right = value
+        return (float(left), float(right))
+
+    hips, knees, ankles = pair(hip_deg), pair(knee_deg), pair(ankle_deg)
+    lowest = math.inf
+    for leg in (0, 1):
+        # Elevation angles from the downward vertical; pitching the torso forward
+        # swings the legs back. Heights relative to the root z slide (at 0).
+        thigh = math.radians(hips[leg]) - pitch_rad
+        shank = thigh + math.radians(knees[leg])
+        foot = shank + math.radians(ankles[leg]) + math.pi / 2.0
+        hip_z = TORSO_START_Z_M + HIP_HEIGHT_M * math.cos(pitch_rad) - TORSO_START_Z_M
+        ankle_z = hip_z - THIGH_LENGTH_M * math.cos(thigh) - SHANK_LENGTH_M * math.cos(shank)
+        toe_z = ankle_z - FOOT_LENGTH_M * math.cos(foot)
+        lowest = min(lowest, ankle_z - FOOT_RADIUS_M, toe_z - FOOT_RADIUS_M)
+    root_z = clearance_m - lowest
+    angles = [math.radians(v) for v in (hips[0], knees[0], ankles[0], hips[1], knees[1], ankles[1])]
+    return [float(x_m), root_z + TORSO_START_Z_M, float(pitch_rad), *angles]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 from collections.abc import Mapping, Sequence
@@ -13,15 +14,21 @@ from gymnasium import spaces
 
 from planargait.errors import InputError, unknown_name
 from planargait.gait.accumulator import PlanarAccumulator
-from planargait.gait.angles import elevation_angles_deg
 from planargait.gait.events import DEFAULT_MIN_HOLD_STEPS, StreamingContactEvents
 from planargait.sim import robot
 from planargait.sim.rewards import TERM_NAMES, resolve_reward
 
 RESET_OPTIONS = ("qpos", "qvel")
+NO_CONTACT_S = -1.0  # info's contact location of a foot without contact (NaN in trajectory.npz)
 _REWARD_KEYS = tuple(f"reward_{name}" for name in TERM_NAMES)
 _ALL_LINKS = list(range(robot.N_LINKS))
 _STATE_JOINTS = list(robot.ROOT_JOINTS + robot.JOINT_LINKS)
+# Torso, then per leg (left, right) the hip, knee and ankle frames.
+_FRAME_LINKS = [robot.TORSO_LINK, 10, 12, 14, 4, 6, 8]
+_PROCESS_LOCAL = (
+    "_client", "_client_pid", "_sense", "_torque_mode", "_euler", "_get_joint_states", "_get_link_states",
+    "_get_link_state", "_get_contact_points", "_set_motors", "_step_simulation",
+)
 _LEFT_RGBA = (0.85, 0.12, 0.12, 1.0)
 _RIGHT_RGBA = (0.25, 0.35, 0.75, 1.0)
 _TORSO_RGBA = (0.55, 0.55, 0.55, 1.0)
@@ -102,13 +109,25 @@ class WalkerEnv(gym.Env):
     ``min_hold_steps - 1`` steps after they happened, so the planar and pv3 terms
     arrive that many steps late; the cycle's samples end at the strike itself.
 
+    ## Gait Events
+    From the raw foot contact and its span along the foot, the gait core's
+    :class:`~planargait.gait.events.StreamingContactEvents` (SPEC 2.2): a change of
+    contact counts once held for ``min_hold_steps`` (3) control steps and is
+    reported then, dated ``delay_steps`` back. Heel strike: touchdown with every
+    contact at s <= 1/3; flat: at both ends; toe strike: s >= 2/3 only; toe off:
+    liftoff from s >= 2/3. The ground is the flat plane z = 0.
+
     ## Starting State
     Torso upright at z = 1.25 m; every joint at U(-``reset_noise_scale``,
     ``reset_noise_scale``) rad, zero velocity. ``reset(options={"qpos": q, "qvel": v})``
     places the robot exactly instead (no noise): 9 generalized coordinates, as in
     MuJoCo's walker2d: root x (m), root z (m; the torso height at zero pitch),
     torso pitch (rad, + forward), then the six joints in leg order (rad); ``qvel``
-    their rates (default zero). :meth:`set_state` does the same mid-episode.
+    their rates (default zero); ``planargait.sim.robot.pose_qpos(hip_deg, knee_deg,
+    ankle_deg, clearance_m, ...)`` builds them from joint angles and a height of
+    the lowest foot point above the ground (e.g. a foot dropped toes-up). :meth:`set_state`
+    does the same mid-episode. Every reset rebuilds PyBullet's contact caches, so
+    a seeded reset gives the same episode after any history.
 
     ## Episode End
     Terminated when the robot fell (alive = -1) if ``terminate_when_unhealthy``,
@@ -122,7 +141,11 @@ class WalkerEnv(gym.Env):
     SPEC 2.1) from ``points`` (2, 5, 3) hip, knee, ankle (joint frames), heel and toe
     (the foot capsule's two ends: heel at the ankle, toe 0.2 m along the foot);
     ``contact`` (2,) bool raw foot-ground contact; ``contact_s_min``/``contact_s_max``
-    (2,) contact locations along the foot (0 = heel, 1 = toe; NaN without contact);
+    (2,) contact locations along the foot (0 = heel, 1 = toe; -1 without contact, so
+    that infos compare equal, as Gymnasium's checker requires; ``trajectory.npz``
+    stores NaN there as SPEC 4 says):
+    the projections of PyBullet's contact points on the heel->toe axis, clipped to
+    [0, 1], plus each foot end within ``foot_contact_tolerance_m`` of the ground;
     ``events``: the :class:`~planargait.gait.events.LegEvent` confirmed this step;
     ``cycle_scores``: ``(term, leg, CycleScore)`` of the cycles scored this step;
     ``torso_xyz``, ``torso_pitch``, ``x_position``, ``joint_angles`` (rad),
@@ -161,6 +184,8 @@ class WalkerEnv(gym.Env):
         contact_erp: float = 0.9,
         ground_friction: float = 0.8,
         ground_restitution: float = 0.5,
+        foot_contact_tolerance_m: float = 0.005,
+        gait_info: bool = True,
         render_mode: str | None = None,
         width: int = 480,
         height: int = 360,
@@ -190,6 +215,16 @@ class WalkerEnv(gym.Env):
             observation_clip: observation bound.
             solver_iterations, contact_erp: PyBullet solver settings (Gymperium's).
             ground_friction, ground_restitution: ground contact (Gymperium's stadium).
+            foot_contact_tolerance_m: while a foot is in contact, each end of it
+                whose lowest point is within this height of the ground counts as
+                touching (s = 0 for the heel, 1 for the toe) besides the contact
+                points PyBullet reports (which a flat landing builds up one per
+                collision pass).
+            gait_info: put the gait sensing (angles, points, contact, joint
+                states, torques) in ``info``; False keeps only the reward terms,
+                ``events``, ``cycle_scores``, ``x_position`` and ``physics_blowup``
+                (faster in vector envs, which batch every info key; the
+                ``TrajectoryRecorder`` needs True).
             render_mode: None or ``"rgb_array"``; width, height: image size in pixels;
                 camera_distance: m from the torso, on the robot's right side.
 
@@ -227,6 +262,8 @@ class WalkerEnv(gym.Env):
         self.contact_erp = float(contact_erp)
         self.ground_friction = float(ground_friction)
         self.ground_restitution = float(ground_restitution)
+        self.foot_contact_tolerance_m = float(foot_contact_tolerance_m)
+        self.gait_info = bool(gait_info)
         self.planar_min_samples = int(planar_min_samples)
         self.min_hold_steps = max(int(min_hold_steps), 1)
         self.render_mode = render_mode
@@ -244,7 +281,10 @@ class WalkerEnv(gym.Env):
         self.joint_upper_rad = np.array(upper)
         self._joint_mid = 0.5 * (self.joint_lower_rad + self.joint_upper_rad)
         self._joint_inv_half = 2.0 / (self.joint_upper_rad - self.joint_lower_rad)
+        self._joint_mid_list = self._joint_mid.tolist()
+        self._joint_inv_half_list = self._joint_inv_half.tolist()
         self.torque_limits = self.power * np.array(self.power_coefs + self.power_coefs)
+        self._torque_limit_list = self.torque_limits.tolist()
 
         weights = self.reward_config.weights
         self.reward_names = TERM_NAMES
@@ -336,6 +376,14 @@ class WalkerEnv(gym.Env):
         self._state_id = client.saveState()
         self._torque_mode = pybullet.TORQUE_CONTROL
         self._euler = pybullet.getEulerFromQuaternion
+        # Bound once: BulletClient builds a new partial on every attribute access.
+        cid = client._client
+        self._get_joint_states = functools.partial(pybullet.getJointStates, physicsClientId=cid)
+        self._get_link_states = functools.partial(pybullet.getLinkStates, physicsClientId=cid)
+        self._get_link_state = functools.partial(pybullet.getLinkState, physicsClientId=cid)
+        self._get_contact_points = functools.partial(pybullet.getContactPoints, physicsClientId=cid)
+        self._set_motors = functools.partial(pybullet.setJointMotorControlArray, physicsClientId=cid)
+        self._step_simulation = functools.partial(pybullet.stepSimulation, physicsClientId=cid)
 
     def close(self) -> None:
         """Disconnect the simulator; safe to call more than once."""
@@ -350,7 +398,7 @@ class WalkerEnv(gym.Env):
 
     def __getstate__(self) -> dict:
         state = self.__dict__.copy()
-        for key in ("_client", "_client_pid", "_sense", "_torque_mode", "_euler"):
+        for key in _PROCESS_LOCAL:
             state.pop(key, None)
         state["_client"] = None
         state["_client_pid"] = None
@@ -365,45 +413,64 @@ class WalkerEnv(gym.Env):
 
     # -------------------------------------------------------------------- sensing
     def _read(self, forward_kinematics: bool) -> dict[str, Any]:
-        """Read the simulator once: joints, links, contacts; everything else follows."""
-        c, b = self._client, self._body
-        fk = 1 if forward_kinematics else 0
-        states = c.getJointStates(b, _STATE_JOINTS)
-        links = c.getLinkStates(b, _ALL_LINKS, computeForwardKinematics=fk)
-        torso = c.getLinkState(b, robot.TORSO_LINK, computeLinkVelocity=1, computeForwardKinematics=fk)
-        contacts = c.getContactPoints(b, self._ground)
+        """Read the simulator once: joints, links, contacts; everything else follows.
 
-        q = np.array([s[0] for s in states[3:]])
-        qd = np.array([s[1] for s in states[3:]])
+        Four PyBullet calls per step (joint states, the 7 link frames needed, the
+        torso velocity, the foot-ground contacts). The body position of
+        Gymperium (mean x, y of the 16 links' centres of mass) is computed from
+        the frames: the root links sit at the root slide, each segment's centre of
+        mass at the middle of its capsule (tested against the 16-link mean).
+        Link frames are read as PyBullet caches them after a step (as Gymperium
+        reads them), consistent with the contact points of that step.
+        """
+        fk = 1 if forward_kinematics else 0
+        b = self._body
+        states = self._get_joint_states(b, _STATE_JOINTS)
+        links = self._get_link_states(b, _FRAME_LINKS, computeForwardKinematics=fk)
+        torso = self._get_link_state(b, robot.TORSO_LINK, computeLinkVelocity=1, computeForwardKinematics=fk)
+        contacts = self._get_contact_points(b, self._ground)
+
+        q = [s[0] for s in states[3:]]
+        qd = [s[1] for s in states[3:]]
         tx, ty, tz = torso[0]
         roll, pitch, yaw = self._euler(torso[1])
         vel = torso[6]
-        mean_x = sum(link[0][0] for link in links) / robot.N_LINKS
-        mean_y = sum(link[0][1] for link in links) / robot.N_LINKS
-
+        # Root links 0-2 sit at the pitch hinge, which is the torso link's frame.
+        pivot = torso[4]
+        sum_x = 3.0 * pivot[0] + tx
+        sum_y = 3.0 * pivot[1] + ty
+        length = robot.FOOT_LENGTH_M
         points = []
         axes = []
+        angles = []
+        atan2 = math.atan2
         for leg in (0, 1):
-            ankle_state = links[robot.ANKLE_LINKS[leg]]
+            hip = links[1 + 3 * leg][4]
+            knee = links[2 + 3 * leg][4]
+            ankle_state = links[3 + 3 * leg]
             ax, ay, az = ankle_state[4]
             qx, qy, qz, qw = ankle_state[5]
             ux = 1.0 - 2.0 * (qy * qy + qz * qz)
             uy = 2.0 * (qx * qy + qw * qz)
             uz = 2.0 * (qx * qz - qw * qy)
+            toe = (ax + length * ux, ay + length * uy, az + length * uz)
             axes.append((ax, ay, az, ux, uy, uz))
-            length = robot.FOOT_LENGTH_M
-            points.append(links[robot.HIP_LINKS[leg]][4])
-            points.append(links[robot.KNEE_LINKS[leg]][4])
-            points.append((ax, ay, az))
-            points.append((ax, ay, az))
-            points.append((ax + length * ux, ay + length * uy, az + length * uz))
-        points = np.array(points).reshape(2, 5, 3)
+            points += (hip, knee, (ax, ay, az), (ax, ay, az), toe)
+            # SPEC 2.1 elevation angles (= gait.angles.elevation_angles_deg of the points).
+            angles += (
+                atan2(knee[0] - hip[0], hip[2] - knee[2]),
+                atan2(ax - knee[0], knee[2] - az),
+                atan2(ux, -uz),
+            )
+            # hip + knee + ankle frames, thigh, shank and foot centres of mass.
+            sum_x += 1.5 * hip[0] + 2.0 * knee[0] + 2.0 * ax + 0.5 * toe[0]
+            sum_y += 1.5 * hip[1] + 2.0 * knee[1] + 2.0 * ay + 0.5 * toe[1]
 
         contact = [False, False]
         s_min = [math.nan, math.nan]
         s_max = [math.nan, math.nan]
         left_foot, right_foot = robot.FOOT_LINKS
-        inv_length = 1.0 / robot.FOOT_LENGTH_M
+        inv_length = 1.0 / length
         for point in contacts:
             link = point[3]
             if link == left_foot:
@@ -424,6 +491,18 @@ class WalkerEnv(gym.Env):
             else:
                 contact[leg] = True
                 s_min[leg] = s_max[leg] = s
+        # Bullet adds about one point per collision pass to a capsule's contact
+        # manifold, so a foot landing flat often shows only one end at first.
+        # A foot in contact also touches at each end whose lowest point lies
+        # within the tolerance of the ground (the plane z = 0).
+        tolerance = self.foot_contact_tolerance_m + robot.FOOT_RADIUS_M
+        for leg in (0, 1):
+            if contact[leg]:
+                ax, ay, az, ux, uy, uz = axes[leg]
+                if az <= tolerance:
+                    s_min[leg] = 0.0
+                if az + length * uz <= tolerance:
+                    s_max[leg] = 1.0
 
         return {
             "q": q,
@@ -431,11 +510,14 @@ class WalkerEnv(gym.Env):
             "torso_xyz": (tx, ty, tz),
             "rpy": (roll, pitch, yaw),
             "vel": vel,
-            "body_xy": (mean_x, mean_y),
-            "points": points,
+            "body_xy": (sum_x / robot.N_LINKS, sum_y / robot.N_LINKS),
+            "points": np.array(points).reshape(2, 5, 3),
+            "elevation": np.degrees(np.array(angles)).reshape(2, 3),
             "contact": np.array(contact),
             "s_min": np.array(s_min),
             "s_max": np.array(s_max),
+            "info_s_min": np.array([s_min[0] if contact[0] else NO_CONTACT_S, s_min[1] if contact[1] else NO_CONTACT_S]),
+            "info_s_max": np.array([s_max[0] if contact[0] else NO_CONTACT_S, s_max[1] if contact[1] else NO_CONTACT_S]),
         }
 
     def _observe(self, sense: dict[str, Any]) -> tuple[np.ndarray, float, int, bool]:
@@ -448,9 +530,7 @@ class WalkerEnv(gym.Env):
         angle = math.atan2(gy - by, gx - bx) - yaw
         cos_y, sin_y = math.cos(yaw), math.sin(yaw)
         v0, v1, v2 = sense["vel"]
-        scaled = (sense["q"] - self._joint_mid) * self._joint_inv_half
-        obs = np.empty(22, dtype=np.float64)
-        obs[:8] = (
+        values = [
             tz - self._initial_z,
             math.sin(angle),
             math.cos(angle),
@@ -459,32 +539,49 @@ class WalkerEnv(gym.Env):
             0.3 * v2,
             roll,
             pitch,
-        )
-        obs[8:20:2] = scaled
-        obs[9:20:2] = 0.1 * sense["qd"]
-        obs[20:22] = sense["contact"]
-        finite = bool(np.isfinite(obs).all()) and math.isfinite(dist) and bool(np.isfinite(sense["points"]).all())
-        n_joint = int(np.count_nonzero(np.abs(scaled) > self.joint_limit_threshold))
-        if not finite:
-            obs = np.nan_to_num(obs, nan=0.0, posinf=0.0, neginf=0.0)
-        np.clip(obs, -self.observation_clip, self.observation_clip, out=obs)
-        return obs.astype(np.float32), dist, n_joint, finite
+        ]
+        n_joint = 0
+        limit = self.joint_limit_threshold
+        for angle_rad, speed, mid, inv_half in zip(sense["q"], sense["qd"], self._joint_mid_list, self._joint_inv_half_list):
+            scaled = (angle_rad - mid) * inv_half
+            if abs(scaled) > limit:
+                n_joint += 1
+            values.append(scaled)
+            values.append(0.1 * speed)
+        contact = sense["contact"]
+        values.append(1.0 if contact[0] else 0.0)
+        values.append(1.0 if contact[1] else 0.0)
+        total = sum(values)
+        finite = math.isfinite(total) and math.isfinite(dist) and math.isfinite(sense["points"].sum())
+        bound = self.observation_clip
+        if finite:
+            clipped = [bound if v > bound else (-bound if v < -bound else v) for v in values]
+        else:
+            clipped = [min(max(v, -bound), bound) if math.isfinite(v) else 0.0 for v in values]
+        return np.array(clipped, dtype=np.float32), dist, n_joint, finite
 
     def _info(self, sense: dict[str, Any], events=(), scores=(), blowup: bool = False) -> dict[str, Any]:
         tx, ty, tz = sense["torso_xyz"]
+        if not self.gait_info:
+            return {
+                "events": tuple(events),
+                "cycle_scores": tuple(scores),
+                "x_position": tx,
+                "physics_blowup": blowup,
+            }
         return {
             "elevation_deg": sense["elevation"],
             "points": sense["points"],
             "contact": sense["contact"],
-            "contact_s_min": sense["s_min"],
-            "contact_s_max": sense["s_max"],
+            "contact_s_min": sense["info_s_min"],
+            "contact_s_max": sense["info_s_max"],
             "events": tuple(events),
             "cycle_scores": tuple(scores),
             "torso_xyz": np.array((tx, ty, tz)),
             "torso_pitch": sense["rpy"][1],
             "x_position": tx,
-            "joint_angles": sense["q"],
-            "joint_speeds": sense["qd"],
+            "joint_angles": np.array(sense["q"]),
+            "joint_speeds": np.array(sense["qd"]),
             "torques": sense["torques"],
             "physics_blowup": blowup,
         }
@@ -513,7 +610,6 @@ class WalkerEnv(gym.Env):
         self._pv3_seen[:] = False
         sense = self._read(forward_kinematics=True)
         self._initial_z = sense["torso_xyz"][2]
-        sense["elevation"] = elevation_angles_deg(sense["points"])
         sense["torques"] = np.zeros(6)
         obs, dist, _, _ = self._observe(sense)
         self._potential = dist
@@ -534,7 +630,6 @@ class WalkerEnv(gym.Env):
         self._apply_state(qpos, qvel)
         sense = self._read(forward_kinematics=True)
         self._potential = self._observe(sense)[1]
-        sense["elevation"] = elevation_angles_deg(sense["points"])
         sense["torques"] = np.zeros(6)
         self._sense = sense
 
@@ -553,25 +648,36 @@ class WalkerEnv(gym.Env):
         return qpos, qvel
 
     def _apply_state(self, qpos: np.ndarray, qvel: np.ndarray) -> None:
+        """Set the 9 coordinates, with contact caches rebuilt from scratch.
+
+        Lifting the robot clear of the ground and running collision detection
+        drops every contact manifold (and its warm-start impulses), so a reset
+        after any history gives the same trajectory as in a fresh simulator.
+        """
         c, b = self._client, self._body
+        c.resetJointState(b, robot.ROOT_JOINTS[1], 100.0, 0.0)
+        c.performCollisionDetection()
         root = qpos[:3] - np.array([0.0, robot.TORSO_START_Z_M, 0.0])
         values = np.concatenate([root, qpos[3:]])
-        for joint, value, rate in zip(_STATE_JOINTS, values.tolist(), qvel.tolist()):
-            c.resetJointState(b, joint, value, rate)
+        c.resetJointStatesMultiDof(
+            b, _STATE_JOINTS, targetValues=[[v] for v in values.tolist()], targetVelocities=[[v] for v in qvel.tolist()]
+        )
+        c.performCollisionDetection()
 
     def step(self, action):
         a = np.asarray(action, dtype=np.float64)
         if a.shape != (6,):
             raise ValueError(f"action must have shape (6,), got {a.shape}")
-        if not np.isfinite(a).all():
-            raise ValueError(f"action must be finite, got {a.tolist()}; the simulation was not stepped")
+        actions = a.tolist()
+        if not math.isfinite(sum(actions)) or not all(map(math.isfinite, actions)):
+            raise ValueError(f"action must be finite, got {actions}; the simulation was not stepped")
         if self._client is None or self._sense is None:
             raise gym.error.ResetNeeded("call reset() before step()")
-        a = np.clip(a, -1.0, 1.0)
-        torques = self.torque_limits * a
-        c = self._client
-        c.setJointMotorControlArray(self._body, robot.JOINT_LINKS, self._torque_mode, forces=torques.tolist())
-        c.stepSimulation()
+        actions = [1.0 if x > 1.0 else (-1.0 if x < -1.0 else x) for x in actions]
+        torque_list = [limit * x for limit, x in zip(self._torque_limit_list, actions)]
+        self._set_motors(self._body, robot.JOINT_LINKS, self._torque_mode, forces=torque_list)
+        self._step_simulation()
+        torques = np.array(torque_list)
 
         sense = self._read(forward_kinematics=False)
         sense["torques"] = torques
@@ -588,8 +694,7 @@ class WalkerEnv(gym.Env):
             info.update(terms)
             return obs, -w["alive"], True, False, info
 
-        elevation = elevation_angles_deg(sense["points"])
-        sense["elevation"] = elevation
+        elevation = sense["elevation"]
         tz = sense["torso_xyz"][2]
         pitch = sense["rpy"][1]
         healthy = tz > self.healthy_z and abs(pitch) < self.healthy_pitch
@@ -598,8 +703,9 @@ class WalkerEnv(gym.Env):
         self._potential = dist
         terms["reward_joint"] = -w["joint"] * n_joint
         if w["electricity"] != 0.0 or w["torque"] != 0.0:
-            terms["reward_electricity"] = -w["electricity"] * float(np.abs(a * (0.1 * sense["qd"])).mean())
-            terms["reward_torque"] = -w["torque"] * float(np.square(a).mean())
+            power = sum(abs(x * 0.1 * speed) for x, speed in zip(actions, sense["qd"]))
+            terms["reward_electricity"] = -w["electricity"] * power / 6.0
+            terms["reward_torque"] = -w["torque"] * sum(x * x for x in actions) / 6.0
 
         events = self._events.update(sense["contact"], sense["s_min"], sense["s_max"])
         planar = self._planar_acc

@@ -1,0 +1,76 @@
+"""Training throughput of each learner against stepping the same env with random actions.
+
+Prints env steps/s while training (reinforce, ppo, sac) as a ratio to a loop
+that steps the same walker with random actions, measured in the same run, and
+the wall time per 1,000 REINFORCE episodes with what the paper's 500,000 would
+cost here. Targets: reinforce >= 0.7x, ppo >= 0.5x.
+
+Run: .venv/bin/python benchmarks/train_throughput.py [--steps N]
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from planargait.learn import TrainConfig, train
+from planargait.learn.config import PAPER_EPISODES, apply_overrides
+from planargait.learn.trainer import make_env
+
+
+def random_steps_per_s(config: TrainConfig, steps: int) -> float:
+    env = make_env(config)
+    rng = np.random.default_rng(0)
+    env.reset(seed=0)
+    start = time.perf_counter()
+    for _ in range(steps):
+        _, _, terminated, truncated, _ = env.step(rng.uniform(-1, 1, 6).astype(np.float32))
+        if terminated or truncated:
+            env.reset()
+    rate = steps / (time.perf_counter() - start)
+    env.close()
+    return rate
+
+
+def training_steps_per_s(config: TrainConfig, folder: Path) -> tuple[float, dict]:
+    result = train(config, out=folder)
+    return result.counters["env_steps"] / result.wall_time_s, result.counters
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--steps", type=int, default=20_000, help="env steps per measurement")
+    args = parser.parse_args()
+    torch.set_num_threads(1)
+    base = TrainConfig(preset="proposed")
+    random_rate = random_steps_per_s(base, args.steps)
+    with tempfile.TemporaryDirectory() as tmp:
+        episodes = 300
+        reinforce_rate, counters = training_steps_per_s(
+            TrainConfig(algo="reinforce", episodes=episodes, checkpoint_every_s=1e9), Path(tmp) / "reinforce")
+        per_episode_s = counters["env_steps"] / reinforce_rate / counters["episodes"]
+        ppo_rate, _ = training_steps_per_s(
+            TrainConfig(algo="ppo", steps=args.steps, envs=4, checkpoint_every_s=1e9), Path(tmp) / "ppo")
+        sac = apply_overrides(TrainConfig(algo="sac", steps=args.steps // 4, envs=1, checkpoint_every_s=1e9),
+                              [f"sac.learning_starts={args.steps // 16}"])
+        sac_rate, _ = training_steps_per_s(sac, Path(tmp) / "sac")
+    print(f"random actions, one env:      {random_rate:8.0f} steps/s")
+    for name, rate, target in (("reinforce", reinforce_rate, 0.7), ("ppo (4 envs)", ppo_rate, 0.5),
+                               ("sac", sac_rate, None)):
+        goal = f"(target >= {target}x)" if target else ""
+        print(f"{name:14s} training:      {rate:8.0f} steps/s = {rate / random_rate:5.2f}x {goal}")
+    mean_length = counters["env_steps"] / counters["episodes"]
+    print(f"reinforce: {per_episode_s * 1000:.0f} s per 1,000 episodes at a mean episode length of "
+          f"{mean_length:.0f} steps (early training, falls are quick)")
+    full = PAPER_EPISODES * 1000 / reinforce_rate
+    print(f"the paper's {PAPER_EPISODES:,} episodes at 1000 steps each would take {full / 3600:.0f} h "
+          f"({full / 86400:.1f} days) on one core here")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,146 @@
+"""Reward terms and presets (SPEC 1.3, 3.2)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from planargait.gait.pca import pca
+from planargait.gait.plane import eps_in_unit, fit_plane, planar_reward
+from planargait.sim import robot
+from planargait.sim.rewards import DEFAULT_WEIGHTS, PRESET_TERMS, PRESETS, TERM_NAMES, resolve_reward
+
+TOES_UP_HIGH = robot.pose_qpos(ankle_deg=20.0, hip_deg=10.0, knee_deg=-10.0, clearance_m=0.3)
+
+
+def _terms(info):
+    return np.array([info[f"reward_{name}"] for name in TERM_NAMES])
+
+
+def _drop(env, steps=40, qpos=TOES_UP_HIGH, reset=True):
+    """Drop the robot toes-up from 0.3 m; per step (elevation, reward, info)."""
+    if reset:
+        env.reset(options={"qpos": qpos})
+    else:
+        env.set_state(qpos)
+    out = []
+    for _ in range(steps):
+        _, reward, terminated, _, info = env.step(np.zeros(6))
+        out.append((info["elevation_deg"].copy(), reward, info))
+        if terminated:
+            break
+    return out
+
+
+@pytest.mark.parametrize("preset", PRESETS)
+def test_reward_is_the_sum_of_the_terms(make_walker, rollout, preset):
+    env = make_walker(reward=preset)
+    steps = _drop(env)
+    _, rewards, infos = rollout(env, 60, seed=3)
+    pairs = [(r, i) for _, r, i in steps] + list(zip(rewards, infos[1:]))
+    active = set(PRESET_TERMS[preset][0])
+    for reward, info in pairs:
+        assert reward == pytest.approx(_terms(info).sum(), abs=1e-12)
+        for name in TERM_NAMES:
+            if name not in active:
+                assert info[f"reward_{name}"] == 0.0
+
+
+def test_planar_pays_only_at_heel_strikes_the_paper_reward(make_walker):
+    env = make_walker(reward="proposed")
+    steps = _drop(env)
+    paid = 0
+    for index, (_, _, info) in enumerate(steps):
+        heel = [e for e in info["events"] if e.heel_strike]
+        if not heel:
+            assert info["reward_planar"] == 0.0
+            continue
+        expected = 0.0
+        for event in heel:
+            # The cycle: every step before the strike (dated back by the delay).
+            strike_row = index - event.delay_steps
+            samples = np.array([steps[k][0][event.leg] for k in range(strike_row)])
+            eps = eps_in_unit(fit_plane(samples).eps, "rad")
+            expected += planar_reward(eps, 3.0)
+        assert info["reward_planar"] == pytest.approx(expected, rel=1e-9)
+        assert info["reward_planar"] > 0
+        paid += 1
+    assert paid >= 1
+
+
+def test_planar_weight_unit_and_minimum_samples(make_walker):
+    rad = sum(i["reward_planar"] for _, _, i in _drop(make_walker(reward="proposed")))
+    heavier = sum(i["reward_planar"] for _, _, i in _drop(make_walker(reward_weights={"planar": 6.0})))
+    deg = sum(i["reward_planar"] for _, _, i in _drop(make_walker(reward="planar_deg")))
+    short = sum(i["reward_planar"] for _, _, i in _drop(make_walker(planar_min_samples=100)))
+    assert heavier == pytest.approx(2 * rad)
+    assert 0 < deg < rad and short == 0.0
+
+
+def test_heel_bonus_pays_k_per_heel_strike(make_walker):
+    env = make_walker(reward="heel_bonus")
+    for _, _, info in _drop(env):
+        strikes = sum(e.heel_strike for e in info["events"])
+        assert info["reward_heel_bonus"] == pytest.approx(3.0 * strikes)
+        assert info["reward_planar"] == 0.0
+
+
+def test_pv3_pays_on_complete_cycles_only(make_walker):
+    env = make_walker(reward="pv3")
+    first = _drop(env)
+    assert any(e.heel_strike for _, _, i in first for e in i["events"])
+    assert all(i["reward_pv3"] == 0.0 for _, _, i in first)  # before the first heel strike: no cycle
+    second = _drop(env, reset=False)  # lifted and dropped again: a whole cycle between strikes
+    steps = first + second
+    strikes = {0: [], 1: []}
+    paid = 0
+    for index, (_, _, info) in enumerate(steps):
+        for event in info["events"]:
+            if event.heel_strike:
+                strikes[event.leg].append(index - event.delay_steps)
+        scores = [s for term, _, s in info["cycle_scores"] if term == "pv3"]
+        assert info["reward_pv3"] == pytest.approx(sum(3.0 * (1 - s.pv3 / 100) for s in scores))
+        for term, leg, score in info["cycle_scores"]:
+            start, end = strikes[leg][-2], strikes[leg][-1]
+            samples = np.array([steps[k][0][leg] for k in range(start, end)])
+            assert score.n == end - start
+            assert score.pv3 == pytest.approx(pca(samples).pv[2])
+            paid += 1
+    assert paid >= 1
+
+
+def test_comparative_costs(make_walker):
+    env = make_walker(reward="comparative")
+    env.reset(seed=0)
+    action = np.array([0.5, -0.2, 0.1, -0.7, 0.3, 1.0])
+    _, _, _, _, info = env.step(action)
+    speeds = info["joint_speeds"]
+    assert info["reward_electricity"] == pytest.approx(-2.0 * np.mean(np.abs(action * 0.1 * speeds)))
+    assert info["reward_torque"] == pytest.approx(-0.1 * np.mean(action**2))
+    assert info["reward_planar"] == 0.0
+
+
+def test_alive_progress_and_joint_terms(make_walker):
+    env = make_walker(reward="comparative")
+    env.reset(seed=0)
+    previous = env._potential
+    _, _, terminated, _, info = env.step(np.zeros(6))
+    assert info["reward_alive"] == 1.0 and not terminated
+    assert info["reward_progress"] == pytest.approx(121.2 * (previous - env._potential))
+    assert info["reward_joint"] in (0.0, -0.1, -0.2, -0.30000000000000004, -0.4, -0.5, -0.6)
+    # A robot placed lying down is not alive, and the episode ends.
+    env.reset(options={"qpos": robot.pose_qpos(pitch_rad=1.3, clearance_m=0.0)})
+    _, reward, terminated, _, info = env.step(np.zeros(6))
+    assert info["reward_alive"] == -1.0 and terminated
+    kept = make_walker(terminate_when_unhealthy=False)
+    kept.reset(options={"qpos": robot.pose_qpos(pitch_rad=1.3, clearance_m=0.0)})
+    assert not kept.step(np.zeros(6))[2]
+
+
+def test_weights_by_name():
+    config = resolve_reward("proposed", {"electricity": 1.5, "alive": 0})
+    assert config.weights["electricity"] == 1.5 and config.weights["alive"] == 0.0
+    assert config.weights["planar"] == DEFAULT_WEIGHTS["planar"] and config.planar_unit == "rad"
+    assert resolve_reward("planar_deg").planar_unit == "deg"
+    assert resolve_reward("proposed", planar_unit="deg").planar_unit == "deg"
+    assert set(resolve_reward("comparative").weights) == set(TERM_NAMES)
