@@ -24,7 +24,7 @@ from planargait.learn.trainer import make_env
 
 
 def random_steps_per_s(config: TrainConfig, steps: int) -> float:
-    env = make_env(config)
+    env = make_env(config, gait_info=False)
     rng = np.random.default_rng(0)
     env.reset(seed=0)
     start = time.perf_counter()
@@ -49,25 +49,38 @@ def main() -> None:
     torch.set_num_threads(1)
     base = TrainConfig(preset="proposed")
     random_rate = random_steps_per_s(base, args.steps)
+    # Most steps of a long run are in long episodes; a walker that never terminates
+    # gives 1000-step episodes from the start, so the per-update cost is amortised
+    # as it is later in training.
+    long = TrainConfig(preset="proposed", env={"terminate_when_unhealthy": False})
+    random_long = random_steps_per_s(long, args.steps)
     with tempfile.TemporaryDirectory() as tmp:
-        episodes = 300
         reinforce_rate, counters = training_steps_per_s(
-            TrainConfig(algo="reinforce", episodes=episodes, checkpoint_every_s=1e9), Path(tmp) / "reinforce")
+            TrainConfig(algo="reinforce", episodes=300, checkpoint_every_s=1e9), Path(tmp) / "reinforce")
         per_episode_s = counters["env_steps"] / reinforce_rate / counters["episodes"]
+        long_rate, _ = training_steps_per_s(
+            TrainConfig(algo="reinforce", episodes=max(args.steps // 1000, 4), envs=2, checkpoint_every_s=1e9,
+                        env={"terminate_when_unhealthy": False}), Path(tmp) / "reinforce_long")
         ppo_rate, _ = training_steps_per_s(
             TrainConfig(algo="ppo", steps=args.steps, envs=4, checkpoint_every_s=1e9), Path(tmp) / "ppo")
         sac = apply_overrides(TrainConfig(algo="sac", steps=args.steps // 4, envs=1, checkpoint_every_s=1e9),
                               [f"sac.learning_starts={args.steps // 16}"])
         sac_rate, _ = training_steps_per_s(sac, Path(tmp) / "sac")
-    print(f"random actions, one env:      {random_rate:8.0f} steps/s")
-    for name, rate, target in (("reinforce", reinforce_rate, 0.7), ("ppo (4 envs)", ppo_rate, 0.5),
-                               ("sac", sac_rate, None)):
+    print(f"random actions, one env:                     {random_rate:8.0f} steps/s (episodes end at falls)")
+    print(f"random actions, one env, 1000-step episodes:  {random_long:8.0f} steps/s")
+    rows = (
+        ("reinforce, short episodes (early training)", reinforce_rate, random_rate, 0.7),
+        ("reinforce, 1000-step episodes (2 envs)", long_rate, random_long, 0.7),
+        ("ppo, Zoo settings (4 envs)", ppo_rate, random_rate, 0.5),
+        ("sac, Zoo settings", sac_rate, random_rate, None),
+    )
+    for name, rate, reference, target in rows:
         goal = f"(target >= {target}x)" if target else ""
-        print(f"{name:14s} training:      {rate:8.0f} steps/s = {rate / random_rate:5.2f}x {goal}")
+        print(f"{name:45s} {rate:8.0f} steps/s = {rate / reference:5.2f}x {goal}")
     mean_length = counters["env_steps"] / counters["episodes"]
     print(f"reinforce: {per_episode_s * 1000:.0f} s per 1,000 episodes at a mean episode length of "
           f"{mean_length:.0f} steps (early training, falls are quick)")
-    full = PAPER_EPISODES * 1000 / reinforce_rate
+    full = PAPER_EPISODES * 1000 / long_rate
     print(f"the paper's {PAPER_EPISODES:,} episodes at 1000 steps each would take {full / 3600:.0f} h "
           f"({full / 86400:.1f} days) on one core here")
 

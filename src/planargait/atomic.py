@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import shutil
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
@@ -43,3 +44,34 @@ def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
     """Write ``data`` to ``path`` atomically."""
     with atomic_path(path) as tmp:
         tmp.write_bytes(data)
+
+
+@contextlib.contextmanager
+def staged_folder(target: str | os.PathLike, replace: bool = False) -> Iterator[Path]:
+    """Yield a hidden staging folder beside ``target``; publish it only on success.
+
+    With ``replace`` the staged folder takes the place of ``target`` as a whole;
+    otherwise its files are moved into ``target`` (created if needed), leaving
+    other files there alone. On error nothing is published and the staging
+    folder is removed, so bad input never leaves partial results.
+    """
+    target = Path(target)
+    parent = target.resolve().parent
+    parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.staging-", dir=parent))
+    try:
+        yield staging
+        if replace:
+            old = None
+            if target.exists():
+                old = target.with_name(f".{target.name}.old-{os.getpid()}")
+                os.replace(target, old)
+            os.replace(staging, target)
+            if old is not None:
+                shutil.rmtree(old, ignore_errors=True)
+        else:
+            target.mkdir(parents=True, exist_ok=True)
+            for item in staging.iterdir():
+                os.replace(item, target / item.name)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)

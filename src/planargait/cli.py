@@ -162,6 +162,54 @@ def train(
         console.print(f"finished {done} {unit} in {result.wall_time_s:.0f} s; run folder {result.run.path}")
 
 
+@app.command()
+def evaluate(
+    policy: Annotated[str, typer.Argument(help="A run folder (its policy.pt, or its newest checkpoint while it trains), a policy.pt or a checkpoint.")],
+    episodes: Annotated[int, typer.Option(help="Episodes, reset seeds SEED, SEED+1, ...")] = 5,
+    seed: Annotated[int, typer.Option(help="First reset seed.")] = 0,
+    preset: Annotated[str | None, typer.Option(help="Reward preset to evaluate under (default: the training preset).")] = None,
+    video: Annotated[bool, typer.Option("--video", help="Also write video.gif (and video.mp4) of the featured episode.")] = False,
+    figures: Annotated[bool, typer.Option(help="Write the figures.")] = True,
+    out: Annotated[Path | None, typer.Option("--out", help="Output folder (default: RUN/evaluation or ./<policy>_evaluation).")] = None,
+) -> None:
+    """Evaluate a trained walker: deterministic rollouts, gait reports and figures.
+
+    Writes per episode a trajectory.npz and a gait.json, over all episodes a
+    gait.json of means and spreads, episodes.csv, evaluation.json and figures/.
+    """
+    from planargait.evaluate import evaluate as run_evaluation
+
+    result = run_evaluation(policy, out=out, episodes=episodes, seed=seed, preset=preset, video=video,
+                            figures=figures, progress=lambda done, total: console.print(f"episode {done}/{total}", end="\r"))
+    print_evaluation(result)
+    console.print(f"wrote the evaluation to {result.out}")
+
+
+@app.command()
+def report(
+    inputs: Annotated[list[Path], typer.Argument(help="Evaluation, run or analysis folders (two or more are compared).")],
+    out: Annotated[Path, typer.Option("--out", help="Output folder for report.html, report.md and figures/.")] = Path("report"),
+) -> None:
+    """One self-contained HTML report (and a Markdown twin) of evaluations, runs or analyses."""
+    from planargait.report.document import write_report
+
+    files = write_report(inputs, out)
+    console.print(f"wrote {', '.join(p.name for p in files)} to {out}")
+
+
+def print_evaluation(result) -> None:
+    from planargait.report.document import ResultView, metric_rows
+
+    label = f"{result.config.preset} ({result.policy.algo})"
+    table = Table(title=f"Evaluation of {result.policy.source}: {len(result.episodes)} episodes, mean ± sd",
+                  title_justify="left")
+    table.add_column("measure")
+    table.add_column(label, justify="right")
+    for name, cells, _ in metric_rows([ResultView(label, result.out, result.summary)]):
+        table.add_row(name, cells[0])
+    console.print(table)
+
+
 def print_report(report: GaitReport) -> None:
     """Per-leg planar covariation table beside the paper's human values, then whole-gait measures."""
     table = Table(

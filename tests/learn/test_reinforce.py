@@ -65,3 +65,14 @@ def test_state_round_trip_restores_the_noise_stream():
     obs = np.zeros((4, 3), np.float32)
     np.testing.assert_array_equal(a.sample(obs), b.sample(obs))
     np.testing.assert_array_equal(a.obs_rms.mean, b.obs_rms.mean)
+
+
+@pytest.mark.parametrize("activation", ["tanh", "relu", "elu"])
+def test_numpy_actor_equals_the_torch_policy(activation):
+    config = ReinforceConfig(activation=activation)
+    learner = Reinforce(22, 6, config, seed=3)
+    obs = np.random.default_rng(0).normal(size=(5, 22)).astype(np.float32)
+    with torch.no_grad():
+        mean, log_std = learner.policy(torch.as_tensor(obs))
+    np.testing.assert_allclose(learner.mean_action(obs), mean.numpy(), atol=1e-5)
+    np.testing.assert_allclose(learner._actor(obs)[1], log_std.numpy(), atol=1e-5)

@@ -9,7 +9,7 @@ import torch
 
 from planargait.errors import InputError
 from planargait.learn.config import ReinforceConfig, TrainConfig, config_from_dict
-from planargait.learn.reinforce import GaussianPolicy
+from planargait.learn.reinforce import GaussianPolicy, NumpyActor
 from planargait.learn.runs import RunDir, read_checkpoint
 
 
@@ -30,11 +30,11 @@ class LoadedPolicy:
         self.config: TrainConfig = config_from_dict(payload["config"], source=source)
         self.source = source
         self._obs_rms = payload.get("obs_rms")
-        self._generator = torch.Generator().manual_seed(0)
+        self._noise = np.random.default_rng(0)
         if self.algo == "reinforce":
-            self._policy = GaussianPolicy(self.obs_dim, self.act_dim, ReinforceConfig(**payload["config"]["reinforce"]))
-            self._policy.load_state_dict(payload["policy"])
-            self._policy.eval()
+            policy = GaussianPolicy(self.obs_dim, self.act_dim, ReinforceConfig(**payload["config"]["reinforce"]))
+            policy.load_state_dict(payload["policy"])
+            self._actor = NumpyActor(policy)
         else:
             from planargait.learn.sb3 import load_sb3_model
 
@@ -58,13 +58,8 @@ class LoadedPolicy:
         single = obs.ndim == 1
         batch = self._normalize(obs.reshape(-1, self.obs_dim))
         if self.algo == "reinforce":
-            with torch.no_grad():
-                mean, log_std = self._policy(torch.as_tensor(batch))
-                if deterministic:
-                    action = mean
-                else:
-                    action = mean + log_std.exp() * torch.randn(mean.shape, generator=self._generator)
-            action = action.numpy()
+            mean, log_std = self._actor(batch)
+            action = mean if deterministic else mean + np.exp(log_std) * self._noise.standard_normal(mean.shape)
         else:
             action, _ = self._model.predict(batch, deterministic=deterministic)
         action = np.clip(action, -1.0, 1.0)

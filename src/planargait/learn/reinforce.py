@@ -71,6 +71,44 @@ class ValueNet(nn.Module):
         return self.body(obs).squeeze(-1)
 
 
+class NumpyActor:
+    """The policy's forward pass in NumPy, for acting one step at a time.
+
+    Torch's per-call overhead is larger than the whole forward pass of these small
+    MLPs; the weights are copied here after every update (:meth:`sync`). Computed
+    in float64; equal to the torch forward pass to float32 precision (tested).
+    """
+
+    _NUMPY_ACTIVATIONS = {
+        nn.Tanh: np.tanh,
+        nn.ReLU: lambda x: np.maximum(x, 0.0),
+        nn.ELU: lambda x: np.where(x > 0, x, np.expm1(np.minimum(x, 0.0))),
+    }
+
+    def __init__(self, policy: GaussianPolicy) -> None:
+        self.policy = policy
+        self.sync()
+
+    def sync(self) -> None:
+        layers = []
+        for module in self.policy.trunk:
+            if isinstance(module, nn.Linear):
+                layers.append([module.weight.detach().double().numpy().T.copy(), module.bias.detach().double().numpy().copy(), None])
+            else:
+                layers[-1][2] = self._NUMPY_ACTIVATIONS[type(module)]
+        self.layers = layers
+        self.mean = (self.policy.mean.weight.detach().double().numpy().T.copy(), self.policy.mean.bias.detach().double().numpy().copy())
+        self.log_std = (self.policy.log_std.weight.detach().double().numpy().T.copy(), self.policy.log_std.bias.detach().double().numpy().copy())
+
+    def __call__(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        hidden = np.asarray(obs, dtype=np.float64)
+        for weight, bias, activation in self.layers:
+            hidden = activation(hidden @ weight + bias)
+        mean = hidden @ self.mean[0] + self.mean[1]
+        log_std = np.clip(hidden @ self.log_std[0] + self.log_std[1], self.policy.log_std_min, self.policy.log_std_max)
+        return mean, log_std
+
+
 def discounted_returns(rewards: np.ndarray, gamma: float) -> np.ndarray:
     """``G_t = R_(t+1) + gamma R_(t+2) + ...`` for one episode (rewards[t] = R_(t+1))."""
     returns = np.zeros(len(rewards), dtype=np.float64)
@@ -131,8 +169,9 @@ class Reinforce:
         self.value = ValueNet(obs_dim, config)
         self.policy_optimizer = torch.optim.RMSprop(self.policy.parameters(), lr=config.policy_lr)
         self.value_optimizer = torch.optim.Adam(self.value.parameters(), lr=config.value_lr)
-        self.generator = torch.Generator().manual_seed(seed)
+        self.noise = np.random.default_rng(seed)
         self.obs_rms = RunningMeanStd(shape=(obs_dim,)) if config.normalize_obs else None
+        self._actor = NumpyActor(self.policy)
 
     # -- acting ---------------------------------------------------------------
 
@@ -141,15 +180,13 @@ class Reinforce:
             return np.asarray(obs, dtype=np.float32)
         return ((obs - self.obs_rms.mean) / np.sqrt(self.obs_rms.var + 1e-8)).clip(-10, 10).astype(np.float32)
 
-    @torch.no_grad()
     def sample(self, obs_norm: np.ndarray) -> np.ndarray:
-        mean, log_std = self.policy(torch.as_tensor(obs_norm))
-        noise = torch.randn(mean.shape, generator=self.generator)
-        return (mean + log_std.exp() * noise).numpy()
+        """Sampled actions ``(N, act_dim)`` for ``(N, obs_dim)`` observations (float32)."""
+        mean, log_std = self._actor(obs_norm)
+        return (mean + np.exp(log_std) * self.noise.standard_normal(mean.shape)).astype(np.float32)
 
-    @torch.no_grad()
     def mean_action(self, obs_norm: np.ndarray) -> np.ndarray:
-        return self.policy(torch.as_tensor(obs_norm))[0].numpy()
+        return self._actor(obs_norm)[0].astype(np.float32)
 
     # -- learning -------------------------------------------------------------
 
@@ -171,6 +208,7 @@ class Reinforce:
         )
         self._step(self.policy_optimizer, policy_loss, self.policy)
         self._step(self.value_optimizer, value_loss, self.value)
+        self._actor.sync()
         if self.obs_rms is not None:
             self.obs_rms.update(np.concatenate([e.raw_obs for e in episodes]))
         return {"policy_loss": policy_loss.item(), "value_loss": value_loss.item()}
@@ -190,7 +228,7 @@ class Reinforce:
             "value": self.value.state_dict(),
             "policy_optimizer": self.policy_optimizer.state_dict(),
             "value_optimizer": self.value_optimizer.state_dict(),
-            "generator": self.generator.get_state(),
+            "noise": self.noise.bit_generator.state,
             "obs_rms": None if self.obs_rms is None else _rms_state(self.obs_rms),
         }
 
@@ -199,7 +237,8 @@ class Reinforce:
         self.value.load_state_dict(state["value"])
         self.policy_optimizer.load_state_dict(state["policy_optimizer"])
         self.value_optimizer.load_state_dict(state["value_optimizer"])
-        self.generator.set_state(state["generator"])
+        self.noise.bit_generator.state = state["noise"]
+        self._actor.sync()
         if self.obs_rms is not None and state.get("obs_rms") is not None:
             self.obs_rms.mean, self.obs_rms.var, self.obs_rms.count = (
                 state["obs_rms"]["mean"], state["obs_rms"]["var"], state["obs_rms"]["count"])

@@ -51,6 +51,8 @@ class RunDir:
         self.tb_path = self.path / "tb"
         self.checkpoints_path = self.path / "checkpoints"
         self.policy_path = self.path / "policy.pt"
+        self._metrics_handle = None
+        self._metrics_writer = None
 
     def is_run(self) -> bool:
         return self.config_path.is_file()
@@ -71,11 +73,25 @@ class RunDir:
     # -- metrics -------------------------------------------------------------
 
     def append_metrics(self, row: dict[str, Any]) -> None:
-        """Append one row and flush it to disk (one line per update: cheap)."""
-        with open(self.metrics_path, "a", newline="") as handle:
-            csv.writer(handle, lineterminator="\n").writerow([_cell(row.get(c)) for c in METRIC_COLUMNS])
-            handle.flush()
-            os.fsync(handle.fileno())
+        """Append one row and hand it to the OS (a killed process loses nothing written).
+
+        The file is fsynced at each checkpoint (:meth:`sync_metrics`), not per row:
+        a resume cuts the file back to the checkpoint's row count anyway.
+        """
+        if self._metrics_handle is None:
+            self._metrics_handle = open(self.metrics_path, "a", newline="")
+            self._metrics_writer = csv.writer(self._metrics_handle, lineterminator="\n")
+        self._metrics_writer.writerow([_cell(row.get(c)) for c in METRIC_COLUMNS])
+        self._metrics_handle.flush()
+
+    def sync_metrics(self) -> None:
+        if self._metrics_handle is not None:
+            os.fsync(self._metrics_handle.fileno())
+
+    def close(self) -> None:
+        if self._metrics_handle is not None:
+            self._metrics_handle.close()
+            self._metrics_handle = None
 
     def metrics_rows(self) -> int:
         if not self.metrics_path.exists():
@@ -85,6 +101,7 @@ class RunDir:
 
     def truncate_metrics(self, rows: int) -> None:
         """Keep the header and the first ``rows`` complete rows (drops a torn last line)."""
+        self.close()
         lines = self.metrics_path.read_text().splitlines(keepends=True) if self.metrics_path.exists() else []
         header = ",".join(METRIC_COLUMNS) + "\n"
         kept = [line for line in lines[1 : rows + 1] if line.endswith("\n")]
@@ -94,6 +111,7 @@ class RunDir:
 
     def save_checkpoint(self, state: dict[str, Any], step: int, keep: int) -> Path:
         """Write ``state`` as ``checkpoints/ckpt_<step>.pt`` (checksummed, atomic); prune old ones."""
+        self.sync_metrics()
         buffer = io.BytesIO()
         torch.save(state, buffer)
         payload = buffer.getvalue()

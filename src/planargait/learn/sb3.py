@@ -50,9 +50,9 @@ class _EnvFactory:
         self.config, self.rank = config, rank
 
     def __call__(self):
-        from planargait.learn.trainer import make_env
+        from planargait.learn.trainer import make_training_env
 
-        return Monitor(make_env(self.config))
+        return Monitor(make_training_env(self.config))
 
 
 def build_vec_env(config: TrainConfig, n_envs: int | None = None):

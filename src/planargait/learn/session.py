@@ -74,6 +74,7 @@ class TrainingSession:
     def close(self) -> None:
         self.bar.close()
         self.writer.close()
+        self.run.close()
 
 
 def _tb_name(key: str) -> str:

@@ -39,7 +39,12 @@ def make_env(config: TrainConfig, **extra: Any):
     from planargait.sim import make_env as make_walker
 
     weights = {term: float(weight) for term, weight in config.reward_weights.items()}
-    return make_walker(reward=config.preset, reward_weights=weights, **config.env, **extra)
+    return make_walker(reward=config.preset, reward_weights=weights, **{**config.env, **extra})
+
+
+def make_training_env(config: TrainConfig):
+    """The walker for training: without the gait sensing in ``info`` (faster) unless asked for."""
+    return make_env(config, **({} if "gait_info" in config.env else {"gait_info": False}))
 
 
 def episode_seed(seed: int, episode: int) -> int:
@@ -150,7 +155,7 @@ def _train_reinforce(config: TrainConfig, run: RunDir, checkpoint: dict | None, 
         run.truncate_metrics(checkpoint["metrics_rows"])
     session = TrainingSession(run, config, config.episodes, counters["episodes"], "episodes", wall,
                               tb_step=counters["env_steps"] if checkpoint else None)
-    envs = [make_env(config) for _ in range(config.envs)]
+    envs = [make_training_env(config) for _ in range(config.envs)]
 
     def state() -> dict:
         return {"algo": "reinforce", "obs_dim": obs_dim, "act_dim": act_dim, "counters": dict(counters),

@@ -9,13 +9,10 @@ from __future__ import annotations
 
 import csv
 import io
-import os
-import shutil
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from planargait.atomic import atomic_write_text
+from planargait.atomic import atomic_write_text, staged_folder
 from planargait.gait.angles import LEG_NAMES
 from planargait.gait.events import DEFAULT_MIN_HOLD_STEPS
 from planargait.gait.loading import load_recording
@@ -66,7 +63,7 @@ def analyze(
     if reference is None and human_curves and recording.kind == "simulation":
         reference = human_reference("walk1")
     out_dir = Path(out_dir)
-    with _staging(out_dir) as staging:
+    with staged_folder(out_dir) as staging:
         report.save(staging / "gait.json")
         atomic_write_text(staging / "cycles.csv", cycles_csv(report))
         if figures:
@@ -104,25 +101,3 @@ def cycles_csv(report: GaitReport) -> str:
 
 def _fmt(value: float | None) -> str:
     return "" if value is None else f"{value:.6g}"
-
-
-class _staging:
-    """Write into a hidden sibling folder; on success move its files into ``target``."""
-
-    def __init__(self, target: Path) -> None:
-        self.target = target
-
-    def __enter__(self) -> Path:
-        parent = self.target.resolve().parent
-        parent.mkdir(parents=True, exist_ok=True)
-        self.path = Path(tempfile.mkdtemp(prefix=f".{self.target.name}.staging-", dir=parent))
-        return self.path
-
-    def __exit__(self, exc_type, exc, tb) -> None:
-        try:
-            if exc_type is None:
-                self.target.mkdir(parents=True, exist_ok=True)
-                for item in self.path.iterdir():
-                    os.replace(item, self.target / item.name)
-        finally:
-            shutil.rmtree(self.path, ignore_errors=True)

@@ -191,3 +191,128 @@ def cycle_angles_figure(
     figure.tight_layout(rect=(0, 0.04, 1, 1))
     _credit(figure, recording.attribution, reference[0].attribution if reference else None)
     return figure
+
+
+def joint_cycle_curves(recording: GaitRecording, report: GaitReport, leg: int, joint_angles_deg: np.ndarray) -> np.ndarray:
+    """Joint angles (hip, knee, ankle) of each analysed cycle over 0..100 %: ``(cycles, 101, 3)``."""
+    basis = report.legs[LEG_NAMES[leg]].cycle_basis
+    percent = np.linspace(0.0, 1.0, CYCLE_POINTS)
+    curves = []
+    for start, end in cycle_spans(recording, leg, basis):
+        chunk = joint_angles_deg[start : min(end + 1, recording.steps), 3 * leg : 3 * leg + 3]
+        if chunk.shape[0] < 3 or not np.isfinite(chunk).all():
+            continue
+        source = np.linspace(0.0, 1.0, chunk.shape[0])
+        curves.append(np.stack([np.interp(percent, source, chunk[:, k]) for k in range(3)], axis=-1))
+    return np.array(curves).reshape(-1, CYCLE_POINTS, 3)
+
+
+def joints_from_elevation_deg(elevation_deg: np.ndarray) -> np.ndarray:
+    """Sagittal joint angles in the walker's convention from elevation angles ``(T, 2, 3)`` -> ``(T, 6)``.
+
+    hip = thigh elevation (pelvis taken as vertical), knee = shank - thigh
+    (flexion negative), ankle = foot - shank - 90 (dorsiflexion positive).
+    Used to put human marker data beside the robot's joint angles.
+    """
+    thigh, shank, foot = elevation_deg[..., 0], elevation_deg[..., 1], elevation_deg[..., 2]
+    joints = np.stack([thigh, shank - thigh, foot - shank - 90.0], axis=-1)  # (T, 2, 3)
+    return joints.reshape(joints.shape[0], 6)
+
+
+def joint_angles_figure(
+    recording: GaitRecording,
+    report: GaitReport,
+    joint_angles_deg: np.ndarray,
+    reference: tuple[GaitRecording, GaitReport] | None = None,
+    reference_label: str = "human",
+) -> Figure:
+    """Hip, knee and ankle angles against % gait cycle, mean and spread, with an optional human reference."""
+    figure, axes = plt.subplots(1, 3, figsize=(12, 3.6), sharex=True)
+    percent = np.linspace(0, 100, CYCLE_POINTS)
+    sources = [(recording, report, joint_angles_deg, "")]
+    if reference is not None:
+        sources.append((reference[0], reference[1], joints_from_elevation_deg(reference[0].elevation_deg), reference_label))
+    for rec, rep, joints, label in sources:
+        for leg, name in enumerate(LEG_NAMES):
+            curves = joint_cycle_curves(rec, rep, leg, joints)
+            if curves.shape[0] == 0:
+                continue
+            mean, spread = curves.mean(axis=0), curves.std(axis=0)
+            color = "0.55" if label else LEG_COLORS[name]
+            style = "--" if label and name == "right" else "-"
+            for k, ax in enumerate(axes):
+                ax.plot(percent, mean[:, k], color=color, ls=style, lw=1.6,
+                        label=f"{f'{label} {name}'.strip()} (n={curves.shape[0]})")
+                ax.fill_between(percent, mean[:, k] - spread[:, k], mean[:, k] + spread[:, k], color=color, alpha=0.2, lw=0)
+    titles = ("hip (flexion +)", "knee (flexion -)", "ankle (dorsiflexion +)")
+    for ax, title in zip(axes, titles):
+        ax.set_title(title)
+        ax.set_xlabel("% gait cycle")
+        ax.set_ylabel("joint angle (deg)")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7, frameon=False)
+    figure.suptitle(f"Joint angles over the gait cycle: {Path(report.source).name}")
+    figure.tight_layout(rect=(0, 0.04, 1, 1))
+    _credit(figure, recording.attribution, reference[0].attribution if reference else None)
+    return figure
+
+
+def contact_pattern_figure(recording: GaitRecording, s_min: np.ndarray, s_max: np.ndarray,
+                           max_seconds: float | None = 6.0) -> Figure:
+    """Which part of each foot touches the ground over time; heel strikes and toe offs marked.
+
+    ``s_min``/``s_max`` (T, 2): the contact span along the foot, 0 = heel, 1 = toe
+    (NaN without contact).
+    """
+    figure, axes = plt.subplots(2, 1, figsize=(11, 4.2), sharex=True)
+    t = recording.t_s
+    shown = t <= (t[0] + max_seconds) if max_seconds else np.ones_like(t, dtype=bool)
+    dt = recording.dt_s or 1.0
+    for leg, (ax, name) in enumerate(zip(axes, LEG_NAMES)):
+        lo, hi = s_min[:, leg], s_max[:, leg]
+        touching = np.isfinite(lo) & shown
+        ax.bar(t[touching], (hi - lo)[touching] + 0.02, bottom=lo[touching] - 0.01, width=dt,
+               color=LEG_COLORS[name], alpha=0.6, align="edge", lw=0, gid="contact")
+        for events, color, marker, gid, y in (
+            (recording.heel_strike[:, leg], HEEL_STRIKE_COLOR, "v", "heel_strike", 1.12),
+            (recording.toe_off[:, leg], TOE_OFF_COLOR, "^", "toe_off", -0.12),
+        ):
+            hits = np.flatnonzero(events & shown)
+            ax.scatter(t[hits], np.full(hits.size, y), color=color, marker=marker, s=30, gid=gid, zorder=5)
+        ax.set_ylim(-0.25, 1.25)
+        ax.set_yticks([0, 0.5, 1], ["heel", "mid", "toe"])
+        ax.set_ylabel(f"{name} foot")
+        ax.axhspan(-0.25, 1 / 3, color="tab:blue", alpha=0.04)
+        ax.axhspan(2 / 3, 1.25, color="tab:red", alpha=0.04)
+        ax.grid(axis="x", alpha=0.3)
+    axes[-1].set_xlabel("time (s)")
+    handles = [
+        plt.Rectangle((0, 0), 1, 1, color="0.5", alpha=0.6, label="contact span along the foot"),
+        plt.Line2D([], [], color=HEEL_STRIKE_COLOR, marker="v", ls="", label="heel strike"),
+        plt.Line2D([], [], color=TOE_OFF_COLOR, marker="^", ls="", label="toe off"),
+    ]
+    figure.legend(handles=handles, loc="upper right", ncol=3, frameon=False, fontsize=8)
+    figure.suptitle(f"Foot contact pattern: {Path(recording.source).parent.name or recording.source}", x=0.3)
+    figure.tight_layout(rect=(0, 0, 1, 0.93))
+    return figure
+
+
+def motion_figure(frames: list[np.ndarray], labels: list[str], title: str) -> Figure:
+    """Frames of one step side by side (the paper's Figs. 4 and 6), each cropped to the robot."""
+    crops = [_crop_to_robot(frame) for frame in frames]
+    figure, axes = plt.subplots(1, len(crops), figsize=(2.2 * len(crops), 3.6))
+    axes = np.atleast_1d(axes)
+    for ax, image, label in zip(axes, crops, labels):
+        ax.imshow(image)
+        ax.set_title(label, fontsize=9)
+        ax.axis("off")
+    figure.suptitle(title)
+    figure.tight_layout()
+    return figure
+
+
+def _crop_to_robot(frame: np.ndarray, width_share: float = 0.45) -> np.ndarray:
+    """The camera follows the torso, so the robot is at the centre: keep the middle columns."""
+    width = frame.shape[1]
+    half = int(width * width_share / 2)
+    return frame[:, width // 2 - half : width // 2 + half]

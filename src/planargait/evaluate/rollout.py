@@ -1,0 +1,191 @@
+"""``planargait evaluate``: deterministic rollouts of a trained policy, with gait reports.
+
+For each episode (reset seed ``seed + i``) a ``trajectory.npz`` (SPEC 4) and its
+``gait.json``; over all episodes an aggregate ``gait.json`` (means, with
+``spread`` = standard deviations), ``episodes.csv`` and ``evaluation.json``.
+Everything is staged in a hidden folder and moved into place at the end.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import io
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from planargait import __version__
+from planargait.atomic import atomic_write_text, staged_folder
+from planargait.errors import InputError
+from planargait.evaluate.aggregate import aggregate
+from planargait.gait.report import GaitReport, gait_report
+from planargait.gait.trajectory import load_trajectory, recording_from_trajectory
+from planargait.learn.config import TrainConfig
+from planargait.learn.policy import LoadedPolicy, load_policy
+from planargait.learn.trainer import make_env
+
+EVALUATION_FILE = "evaluation.json"
+
+
+@dataclass
+class EpisodeResult:
+    index: int
+    seed: int
+    trajectory: Path
+    report: GaitReport
+    steps: int
+    terminated: bool
+    episode_return: float
+
+
+@dataclass
+class Evaluation:
+    out: Path
+    policy: LoadedPolicy
+    config: TrainConfig
+    episodes: list[EpisodeResult]
+    summary: dict[str, Any]
+
+
+def evaluation_config(policy: LoadedPolicy, preset: str | None) -> TrainConfig:
+    """The policy's training config, with another reward preset if asked (same observation)."""
+    if preset is None:
+        return policy.config
+    return dataclasses.replace(policy.config, preset=preset).validate()
+
+
+def check_observation_size(policy: LoadedPolicy, config: TrainConfig) -> None:
+    env = make_env(config)
+    size = env.observation_space.shape[0]
+    env.close()
+    if size != policy.obs_dim:
+        raise InputError(
+            f"{policy.source}: the policy expects observations of size {policy.obs_dim}, "
+            f"preset {config.preset!r} gives {size}; evaluate it with the preset it was trained on"
+        )
+
+
+def run_episode(policy: LoadedPolicy, config: TrainConfig, seed: int, path: Path | None = None,
+                render_steps: set[int] | None = None, render_every: int = 0,
+                width: int = 480, height: int = 360) -> dict[str, Any]:
+    """One deterministic episode; optionally records it and renders chosen steps.
+
+    Returns ``{"steps", "terminated", "return", "frames": {step: image}}``; step 0
+    is the state after reset.
+    """
+    from planargait.sim import TrajectoryRecorder
+
+    render = bool(render_steps) or render_every > 0
+    env = make_env(config, render_mode="rgb_array" if render else None, width=width, height=height)
+    if path is not None:
+        env = TrajectoryRecorder(env, path)
+    frames: dict[int, np.ndarray] = {}
+    total = 0.0
+    steps = 0
+    terminated = False
+    try:
+        obs, _ = env.reset(seed=seed)
+        _maybe_render(env, 0, render_steps, render_every, frames)
+        while True:
+            obs, reward, terminated, truncated, _ = env.step(policy.act(obs, deterministic=True))
+            steps += 1
+            total += float(reward)
+            _maybe_render(env, steps, render_steps, render_every, frames)
+            if terminated or truncated:
+                break
+    finally:
+        env.close()
+    return {"steps": steps, "terminated": bool(terminated), "return": total, "frames": frames}
+
+
+def _maybe_render(env, step: int, render_steps, render_every: int, frames: dict) -> None:
+    if (render_steps and step in render_steps) or (render_every and step % render_every == 0):
+        frames[step] = env.render()
+
+
+def evaluate(policy_or_run: str | Path, out: str | Path | None = None, episodes: int = 5, seed: int = 0,
+             preset: str | None = None, video: bool = False, figures: bool = True,
+             progress=None) -> Evaluation:
+    """Evaluate a policy (file, run folder or checkpoint) and write the results into ``out``."""
+    if episodes < 1:
+        raise InputError(f"--episodes must be >= 1, got {episodes}")
+    source = Path(policy_or_run)
+    policy = load_policy(source)
+    config = evaluation_config(policy, preset)
+    check_observation_size(policy, config)
+    out = Path(out) if out is not None else default_out(source)
+    with staged_folder(out, replace=True) as staging:
+        results = []
+        for index in range(episodes):
+            episode_seed = seed + index
+            folder = staging / f"episode_{index:03d}"
+            folder.mkdir()
+            outcome = run_episode(policy, config, episode_seed, folder / "trajectory.npz")
+            arrays = load_trajectory(folder / "trajectory.npz")
+            recording = recording_from_trajectory(arrays, source=str(out / folder.name / "trajectory.npz"),
+                                                  min_hold_steps=int(config.env.get("min_hold_steps", 3)))
+            report = gait_report(recording, require_cycles=False)
+            report.save(folder / "gait.json")
+            results.append(EpisodeResult(index, episode_seed, out / folder.name / "trajectory.npz", report,
+                                         outcome["steps"], outcome["terminated"], outcome["return"]))
+            if progress:
+                progress(index + 1, episodes)
+        summary = aggregate([r.report.to_dict() for r in results], source=str(source))
+        summary["policy"] = {"source": str(source), "algo": policy.algo, "trained_preset": policy.config.preset}
+        summary["preset"] = config.preset
+        summary["seeds"] = [r.seed for r in results]
+        summary["return_mean"] = float(np.mean([r.episode_return for r in results]))
+        atomic_write_text(staging / "gait.json", json.dumps(summary, indent=2, allow_nan=False) + "\n")
+        atomic_write_text(staging / "episodes.csv", _episodes_csv(results))
+        meta = {"planargait": __version__, "policy": str(source), "algo": policy.algo, "preset": config.preset,
+                "episodes": episodes, "seed": seed, "config": config.to_dict()}
+        atomic_write_text(staging / EVALUATION_FILE, json.dumps(meta, indent=2) + "\n")
+        evaluation = Evaluation(out, policy, config, results, summary)
+        if figures or video:
+            from planargait.report.evaluation_figures import write_evaluation_figures
+
+            write_evaluation_figures(evaluation, staging, source_run=_run_of(source), video=video,
+                                     figures=figures)
+    return evaluation
+
+
+def default_out(source: Path) -> Path:
+    if source.is_dir():
+        return source / "evaluation"
+    return Path.cwd() / f"{source.stem}_evaluation"
+
+
+def _run_of(source: Path) -> Path | None:
+    if source.is_dir() and (source / "config.toml").is_file():
+        return source
+    if source.parent.name == "checkpoints" and (source.parent.parent / "config.toml").is_file():
+        return source.parent.parent
+    if (source.parent / "config.toml").is_file():
+        return source.parent
+    return None
+
+
+def _episodes_csv(results: list[EpisodeResult]) -> str:
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    columns = ["episode", "seed", "steps", "fell", "return", "speed_mps", "distance_m", "cadence_spm",
+               "duty_factor", "pv3_left", "pv3_right", "pv1_diff", "heel_strike_ratio_left",
+               "heel_strike_ratio_right", "toe_off_ratio_left", "toe_off_ratio_right", "cost_of_transport"]
+    writer.writerow(columns)
+    for r in results:
+        g = r.report
+        writer.writerow([
+            r.index, r.seed, r.steps, r.terminated, f"{r.episode_return:.6g}", _f(g.speed_mps), _f(g.distance_m),
+            _f(g.cadence_spm), _f(g.duty_factor), _f(g.legs["left"].pv[2]), _f(g.legs["right"].pv[2]),
+            _f(g.symmetry.pv1_diff), _f(g.legs["left"].heel_strike_ratio), _f(g.legs["right"].heel_strike_ratio),
+            _f(g.legs["left"].toe_off_ratio), _f(g.legs["right"].toe_off_ratio), _f(g.cost_of_transport),
+        ])
+    return buffer.getvalue()
+
+
+def _f(value) -> str:
+    return "" if value is None else f"{value:.6g}"

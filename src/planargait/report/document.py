@@ -1,0 +1,326 @@
+"""``planargait report``: one self-contained HTML page and a Markdown twin.
+
+Inputs are evaluation folders (``planargait evaluate``), run folders holding an
+``evaluation/``, or analysis folders (``planargait analyze``). The page has the
+per-leg PCA contributions beside the paper's Tables 5 and 6 and the human
+values (Table 1 and the bundled trials), every gait measure, a side-by-side
+comparison when there are two or more inputs (the differences that matter are
+highlighted), and every figure, embedded so the page works offline.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+import shutil
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+from planargait import __version__
+from planargait.atomic import atomic_write_text, staged_folder
+from planargait.errors import InputError
+from planargait.gait.reference import HUMAN_ATTRIBUTION, PAPER_LABELS, PAPER_PV, human_reference_pv
+
+FIGURE_TITLES = {
+    "motion": "Walking motion of one step (paper Figs. 4 and 6; left leg red)",
+    "elevation_loop": "Elevation angles in 3-D with the least-squares plane (paper Figs. 5 and 7)",
+    "elevation_cycle": "Elevation angles over the gait cycle (grey: human)",
+    "joint_angles": "Joint angles over the gait cycle (grey: human, from elevation angles)",
+    "contact_pattern": "Foot contact pattern",
+    "learning_curves": "Learning curves (paper Figs. 8 and 9)",
+}
+
+
+@dataclass
+class ResultView:
+    """One input of the report."""
+
+    label: str
+    path: Path
+    gait: dict[str, Any]
+    meta: dict[str, Any] = field(default_factory=dict)
+    figures: dict[str, Path] = field(default_factory=dict)
+
+
+def load_view(path: str | Path) -> ResultView:
+    """An evaluation, a run with an evaluation, or an analysis folder."""
+    path = Path(path)
+    if not path.is_dir():
+        raise InputError(f"{path}: not a folder; give an evaluation, run or analysis folder")
+    folder = path / "evaluation" if (path / "config.toml").is_file() and (path / "evaluation").is_dir() else path
+    if (path / "config.toml").is_file() and folder is path:
+        raise InputError(f"{path}: the run has no evaluation yet; run 'planargait evaluate {path}' first")
+    gait_path = folder / "gait.json"
+    if not gait_path.is_file():
+        raise InputError(f"{path}: not an evaluation, run or analysis folder (no gait.json)")
+    try:
+        gait = json.loads(gait_path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError):
+        raise InputError(f"{gait_path}: not valid JSON; evaluate or analyse again") from None
+    if not isinstance(gait, dict) or "legs" not in gait:
+        raise InputError(f"{gait_path}: not a gait report (no 'legs')")
+    meta_path = folder / "evaluation.json"
+    meta = json.loads(meta_path.read_text()) if meta_path.is_file() else {}
+    figures_dir = folder / "figures" if (folder / "figures").is_dir() else folder
+    figures = {p.stem: p for p in sorted(figures_dir.glob("*.png"))}
+    label = f"{meta['preset']} ({meta['algo']})" if meta else Path(gait.get("source", path.name)).stem
+    return ResultView(label=label, path=folder, gait=gait, meta=meta, figures=figures)
+
+
+def write_report(paths: list[str | Path], out: str | Path) -> list[Path]:
+    """Build ``report.html`` and ``report.md`` (with ``figures/``) in ``out``."""
+    if not paths:
+        raise InputError("give at least one evaluation, run or analysis folder")
+    views = [load_view(p) for p in paths]
+    _unique_labels(views)
+    out = Path(out)
+    with staged_folder(out) as staging:
+        for view in views:
+            target = staging / "figures" / _slug(view.label)
+            target.mkdir(parents=True, exist_ok=True)
+            for name, png in view.figures.items():
+                shutil.copyfile(png, target / png.name)
+        atomic_write_text(staging / "report.html", render_html(views))
+        atomic_write_text(staging / "report.md", render_markdown(views))
+        names = sorted(p.name for p in staging.iterdir())
+    return [out / name for name in names]
+
+
+# -- content shared by both formats ---------------------------------------------------
+
+
+def _unique_labels(views: list[ResultView]) -> None:
+    seen: dict[str, int] = {}
+    for view in views:
+        count = seen.get(view.label, 0)
+        seen[view.label] = count + 1
+        if count:
+            view.label = f"{view.label} #{count + 1}"
+
+
+def _slug(label: str) -> str:
+    return "".join(c if c.isalnum() else "-" for c in label).strip("-").lower()
+
+
+def pca_rows(views: list[ResultView]) -> tuple[list[str], list[list[str]]]:
+    header = ["", "left PV1", "left PV2", "left PV3", "right PV1", "right PV2", "right PV3", "PV1 asymmetry L−R"]
+    rows = []
+    for view in views:
+        legs = view.gait["legs"]
+        rows.append([view.label, *(_pct(v) for leg in ("left", "right") for v in (legs[leg].get("pv") or [None] * 3)),
+                     _num(view.gait.get("symmetry", {}).get("pv1_diff"), 1)])
+    for key in ("proposed", "comparative", "human_hard", "human_soft"):
+        pv = PAPER_PV[key]
+        rows.append([PAPER_LABELS[key], *(f"{v:.1f}" for leg in ("left", "right") for v in pv[leg]),
+                     f"{abs(pv['left'][0] - pv['right'][0]):.1f}"])
+    for name in ("walk1", "walk2"):
+        pv = human_reference_pv(name)
+        rows.append([f"Human, bundled trial {name} (whole trial)", *(f"{v:.1f}" for leg in ("left", "right") for v in pv[leg]),
+                     f"{abs(pv['left'][0] - pv['right'][0]):.1f}"])
+    return header, rows
+
+
+# (label, getter, digits, better): better = "high", "low", a target number, or None.
+Metric = tuple[str, Callable[[dict], Any], int, Any, float]
+
+
+def _leg(key: str, leg: str, index: int | None = None):
+    def get(gait: dict) -> Any:
+        value = gait["legs"][leg].get(key)
+        return value[index] if index is not None and isinstance(value, list) else value
+
+    return get
+
+
+METRICS: list[Metric] = [
+    ("heel-strike ratio, left", _leg("heel_strike_ratio", "left"), 2, "high", 0.1),
+    ("heel-strike ratio, right", _leg("heel_strike_ratio", "right"), 2, "high", 0.1),
+    ("toe-off ratio, left", _leg("toe_off_ratio", "left"), 2, "high", 0.1),
+    ("toe-off ratio, right", _leg("toe_off_ratio", "right"), 2, "high", 0.1),
+    ("flat-foot ratio, left", _leg("flat_foot_ratio", "left"), 2, "low", 0.1),
+    ("flat-foot ratio, right", _leg("flat_foot_ratio", "right"), 2, "low", 0.1),
+    ("PV3 %, left", _leg("pv", "left", 2), 2, "low", 0.5),
+    ("PV3 %, right", _leg("pv", "right", 2), 2, "low", 0.5),
+    ("PV1 asymmetry, left − right (points)", lambda g: g.get("symmetry", {}).get("pv1_diff"), 1, "low", 2.0),
+    ("eps, left (deg²)", _leg("eps_mean", "left"), 1, "low", 5.0),
+    ("eps, right (deg²)", _leg("eps_mean", "right"), 1, "low", 5.0),
+    ("heel-strike spread, left (deg)", _leg("hs_spread_deg", "left"), 1, "low", 2.0),
+    ("heel-strike spread, right (deg)", _leg("hs_spread_deg", "right"), 1, "low", 2.0),
+    ("toe-off spread, left (deg)", _leg("to_spread_deg", "left"), 1, "low", 2.0),
+    ("toe-off spread, right (deg)", _leg("to_spread_deg", "right"), 1, "low", 2.0),
+    ("cycles, left", _leg("cycles", "left"), 1, None, 0.0),
+    ("cycles, right", _leg("cycles", "right"), 1, None, 0.0),
+    ("speed (m/s)", lambda g: g.get("speed_mps"), 2, 1.3, 0.1),
+    ("distance (m)", lambda g: g.get("distance_m"), 2, None, 0.0),
+    ("steps per episode", lambda g: g.get("steps"), 0, "high", 50.0),
+    ("falls", lambda g: g.get("falls", int(bool(g.get("fell"))) if g.get("fell") is not None else None), 0, "low", 0.5),
+    ("cadence (steps/min)", lambda g: g.get("cadence_spm"), 1, 110.0, 10.0),
+    ("step length (m)", lambda g: g.get("step_length_m"), 3, None, 0.0),
+    ("duty factor", lambda g: g.get("duty_factor"), 2, 0.6, 0.05),
+    ("step time ratio L/R", lambda g: g.get("symmetry", {}).get("step_time_ratio"), 3, 1.0, 0.05),
+    ("step length ratio L/R", lambda g: g.get("symmetry", {}).get("step_length_ratio"), 3, 1.0, 0.05),
+    ("cost of transport", lambda g: g.get("cost_of_transport"), 3, "low", 0.1),
+]
+
+
+def metric_rows(views: list[ResultView]) -> list[tuple[str, list[str], int | None]]:
+    """(label, cells, index of the better input or None) per measure; a winner only where it matters."""
+    rows = []
+    for label, get, digits, better, threshold in METRICS:
+        values = [_safe(get, v.gait) for v in views]
+        spreads = [_safe(get, v.gait.get("spread", {})) if "spread" in v.gait else None for v in views]
+        cells = [_num(value, digits) + (f" ± {_num(s, digits)}" if isinstance(s, (int, float)) and s else "")
+                 for value, s in zip(values, spreads)]
+        rows.append((label, cells, _winner(values, better, threshold)))
+    return rows
+
+
+def _safe(get, gait):
+    try:
+        return get(gait)
+    except (KeyError, TypeError, IndexError):
+        return None
+
+
+def _winner(values: list, better, threshold: float) -> int | None:
+    numbers = [(i, float(v)) for i, v in enumerate(values) if isinstance(v, (int, float))]
+    if len(numbers) < 2 or better is None:
+        return None
+    if better == "high":
+        scored = [(v, i) for i, v in numbers]
+    elif better == "low":
+        scored = [(-v, i) for i, v in numbers]
+    else:
+        scored = [(-abs(v - better), i) for i, v in numbers]
+    scored.sort(reverse=True)
+    best, second = scored[0], scored[1]
+    raw = dict(numbers)
+    return best[1] if abs(raw[best[1]] - raw[second[1]]) > threshold else None
+
+
+def _num(value, digits: int) -> str:
+    if value is None:
+        return "n/a"
+    if isinstance(value, bool):
+        return str(value).lower()
+    return f"{value:.{digits}f}"
+
+
+def _pct(value) -> str:
+    return "n/a" if value is None else f"{value:.1f}"
+
+
+# -- HTML ----------------------------------------------------------------------------------
+
+_CSS = """
+body{font-family:system-ui,-apple-system,Segoe UI,Helvetica,Arial,sans-serif;max-width:1180px;margin:2em auto;padding:0 1em;color:#222}
+h1{font-size:1.6em}h2{border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:2em}
+table{border-collapse:collapse;margin:1em 0;font-size:.92em}th,td{border:1px solid #ddd;padding:.3em .6em;text-align:right}
+th:first-child,td:first-child{text-align:left}thead th{background:#f3f3f3}tr.reference td{color:#666;background:#fafafa}
+td.better{background:#d9f2d9;font-weight:600}figure{margin:1.5em 0}figure img{max-width:100%;border:1px solid #eee}
+figcaption{color:#555;font-size:.9em}.note{color:#666;font-size:.9em}footer{margin-top:3em;color:#666;font-size:.85em}
+"""
+
+_CHECK_SCRIPT = """
+window.addEventListener('load', function () {
+  var images = Array.prototype.slice.call(document.images);
+  var ok = images.filter(function (i) { return i.complete && i.naturalWidth > 0; }).length;
+  document.body.setAttribute('data-images-loaded', ok + '/' + images.length);
+});
+"""
+
+
+def _table_html(header: list[str], rows: list[list[str]], classes: list[str] | None = None,
+                better: list[int | None] | None = None) -> str:
+    out = ["<table><thead><tr>", *(f"<th>{html.escape(h)}</th>" for h in header), "</tr></thead><tbody>"]
+    for r, row in enumerate(rows):
+        cls = f' class="{classes[r]}"' if classes and classes[r] else ""
+        out.append(f"<tr{cls}>")
+        for c, cell in enumerate(row):
+            mark = ' class="better"' if better and better[r] is not None and c - 1 == better[r] else ""
+            out.append(f"<td{mark}>{html.escape(str(cell))}</td>")
+        out.append("</tr>")
+    out.append("</tbody></table>")
+    return "".join(out)
+
+
+def render_html(views: list[ResultView]) -> str:
+    title = "planargait report: " + ", ".join(v.label for v in views)
+    parts = [f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>{html.escape(title)}</title>",
+             f"<style>{_CSS}</style><script>{_CHECK_SCRIPT}</script></head><body>",
+             f"<h1>{html.escape(title)}</h1>",
+             f"<p class='note'>Generated {time.strftime('%Y-%m-%d %H:%M')} by planargait {__version__}. "
+             "Sources: " + "; ".join(html.escape(str(v.path)) for v in views) + "</p>"]
+    parts.append("<h2 id='pca'>Planar covariation: PCA contributions (%)</h2>")
+    header, rows = pca_rows(views)
+    classes = [""] * len(views) + ["reference"] * (len(rows) - len(views))
+    parts.append(_table_html(header, rows, classes))
+    parts.append("<p class='note'>PV1-PV3: eigenvalues of the covariance of the thigh, shank and foot elevation "
+                 "angles over complete gait cycles, in % of their sum; PV3 near 0 means the loop lies on a plane. "
+                 "Reference rows: Yamano et al. 2024 (Tables 1, 5, 6) and the bundled human trials.</p>")
+    rows3 = metric_rows(views)
+    heading = "Comparison" if len(views) > 1 else "Gait report"
+    parts.append(f"<h2 id='gait'>{heading}</h2>")
+    if len(views) > 1:
+        parts.append("<p class='note'>Highlighted: the more human-like value where the inputs differ by more than "
+                     "a meaningful margin (higher heel-strike and toe-off ratios, lower PV3 and asymmetry, speed "
+                     "near 1.3 m/s, duty factor near 0.6, fewer falls).</p>")
+    parts.append(_table_html(["measure", *(v.label for v in views)], [[label, *cells] for label, cells, _ in rows3],
+                             better=[b for _, _, b in rows3]))
+    for view in views:
+        notes = view.gait.get("notes") or []
+        if notes:
+            parts.append(f"<p class='note'><b>{html.escape(view.label)}</b>: " + "; ".join(html.escape(n) for n in notes) + "</p>")
+    parts.append("<h2 id='figures'>Figures</h2>")
+    for view in views:
+        if len(views) > 1:
+            parts.append(f"<h3>{html.escape(view.label)}</h3>")
+        for name, png in _ordered(view.figures):
+            data = base64.b64encode(png.read_bytes()).decode()
+            caption = FIGURE_TITLES.get(name, name.replace("_", " "))
+            parts.append(f"<figure id='{_slug(view.label)}-{name}'><img alt='{html.escape(caption)}' "
+                         f"src='data:image/png;base64,{data}'><figcaption>{html.escape(caption)}</figcaption></figure>")
+    parts.append(f"<footer>{html.escape(HUMAN_ATTRIBUTION)}. Reference: Yamano, Kurokawa, Sakai, Hashimoto, "
+                 "Machines 2024, 12(2), 92.</footer></body></html>")
+    return "\n".join(parts)
+
+
+def _ordered(figures: dict[str, Path]) -> list[tuple[str, Path]]:
+    order = list(FIGURE_TITLES)
+    return sorted(figures.items(), key=lambda item: (order.index(item[0]) if item[0] in order else len(order), item[0]))
+
+
+# -- Markdown --------------------------------------------------------------------------------
+
+
+def _table_md(header: list[str], rows: list[list[str]], better: list[int | None] | None = None) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    for r, row in enumerate(rows):
+        cells = [f"**{cell}**" if better and better[r] is not None and c - 1 == better[r] else str(cell)
+                 for c, cell in enumerate(row)]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def render_markdown(views: list[ResultView]) -> str:
+    title = "planargait report: " + ", ".join(v.label for v in views)
+    parts = [f"# {title}", "", f"Generated {time.strftime('%Y-%m-%d %H:%M')} by planargait {__version__}.", "",
+             "## Planar covariation: PCA contributions (%)", ""]
+    header, rows = pca_rows(views)
+    parts += [_table_md(header, rows), ""]
+    rows3 = metric_rows(views)
+    parts += ["## Comparison" if len(views) > 1 else "## Gait report", ""]
+    if len(views) > 1:
+        parts += ["Bold: the more human-like value where the inputs differ by more than a meaningful margin.", ""]
+    parts += [_table_md(["measure", *(v.label for v in views)], [[label, *cells] for label, cells, _ in rows3],
+                        [b for _, _, b in rows3]), "", "## Figures", ""]
+    for view in views:
+        if len(views) > 1:
+            parts += [f"### {view.label}", ""]
+        for name, png in _ordered(view.figures):
+            parts += [f"![{FIGURE_TITLES.get(name, name)}](figures/{_slug(view.label)}/{png.name})", ""]
+    parts += ["---", "", f"{HUMAN_ATTRIBUTION}. Reference: Yamano et al., Machines 2024, 12(2), 92.", ""]
+    return "\n".join(parts)

@@ -1,0 +1,105 @@
+"""All figures of an evaluation, written into its ``figures/`` folder."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from planargait.errors import DegenerateDataError, InputError
+from planargait.gait.trajectory import load_trajectory, recording_from_trajectory
+from planargait.report.figures import (
+    contact_pattern_figure,
+    cycle_angles_figure,
+    elevation_loop_figure,
+    joint_angles_figure,
+    motion_figure,
+    save_figure,
+)
+
+if TYPE_CHECKING:
+    from planargait.evaluate.rollout import Evaluation
+
+MOTION_FRAMES = 5
+VIDEO_EVERY = 2  # render every 2nd control step: 30 fps for a 0.0165 s step
+
+
+def featured_episode(evaluation: Evaluation) -> int:
+    """The episode the figures show: the longest (the first among equals)."""
+    return max(range(len(evaluation.episodes)), key=lambda i: (evaluation.episodes[i].steps, -i))
+
+
+def motion_steps(heel_strike: np.ndarray, touchdown: np.ndarray | None, steps: int) -> tuple[list[int], str]:
+    """Five steps from one left heel strike to the next (touchdowns, or the whole episode, as fallbacks)."""
+    for events, what in ((heel_strike[:, 0], "left heel strike"), (touchdown[:, 0] if touchdown is not None else None, "left touchdown")):
+        if events is None:
+            continue
+        hits = np.flatnonzero(events)
+        if hits.size >= 2:
+            # The last complete step: the gait has settled by then.
+            start, end = int(hits[-2]), int(hits[-1])
+            return [int(round(v)) for v in np.linspace(start, end, MOTION_FRAMES)], f"from one {what} to the next"
+    return [int(round(v)) for v in np.linspace(0, steps, MOTION_FRAMES)], "over the whole episode (no complete step)"
+
+
+def write_evaluation_figures(evaluation: Evaluation, folder: Path, source_run: Path | None, video: bool,
+                             figures: bool = True) -> list[Path]:
+    from planargait.evaluate.rollout import run_episode
+    from planargait.report.analysis import human_reference
+
+    out = folder / "figures"
+    out.mkdir(exist_ok=True)
+    index = featured_episode(evaluation)
+    episode = evaluation.episodes[index]
+    arrays = load_trajectory(folder / f"episode_{index:03d}" / "trajectory.npz")
+    recording = recording_from_trajectory(arrays, source=str(episode.trajectory),
+                                          min_hold_steps=int(evaluation.config.env.get("min_hold_steps", 3)))
+    report = episode.report
+    written: list[Path] = []
+    label = f"{evaluation.config.preset} ({evaluation.policy.algo}), episode {index}, seed {episode.seed}"
+    if figures:
+        human = human_reference("walk1")
+        try:
+            written += save_figure(elevation_loop_figure(recording, report, title=f"Planar covariation: {label}"),
+                                   out / "elevation_loop")
+        except DegenerateDataError:
+            pass  # an episode too short for a plane: the report says why
+        written += save_figure(cycle_angles_figure(recording, report, human), out / "elevation_cycle")
+        written += save_figure(joint_angles_figure(recording, report, np.degrees(arrays["joint_angles"]), human),
+                               out / "joint_angles")
+        written += save_figure(contact_pattern_figure(recording, arrays["contact_s_min"], arrays["contact_s_max"]),
+                               out / "contact_pattern")
+        steps, how = motion_steps(recording.heel_strike, recording.touchdown, episode.steps)
+        frames = run_episode(evaluation.policy, evaluation.config, episode.seed, render_steps=set(steps))["frames"]
+        _check_replay(frames, steps)
+        cycle = [f"({k + 1}) {100 * (s - steps[0]) / max(steps[-1] - steps[0], 1):.0f} %" for k, s in enumerate(steps)]
+        written += save_figure(motion_figure([frames[s] for s in steps], cycle, f"One step, {how}: {label}"),
+                               out / "motion")
+        if source_run is not None:
+            written += _learning_curves(source_run, out, f"{evaluation.config.preset} ({evaluation.policy.algo})")
+    if video:
+        from planargait.report.video import write_videos
+
+        frames = run_episode(evaluation.policy, evaluation.config, episode.seed, render_every=VIDEO_EVERY)["frames"]
+        ordered = [frames[s] for s in sorted(frames)]
+        control_dt = float(evaluation.config.env.get("control_dt", 0.0165))
+        written += write_videos(ordered, folder / "video", fps=1.0 / (control_dt * VIDEO_EVERY))
+    return written
+
+
+def _check_replay(frames: dict[int, np.ndarray], steps: list[int]) -> None:
+    missing = [s for s in steps if s not in frames]
+    if missing:
+        raise InputError(f"the replay ended before step {missing[0]}; the policy or environment is not deterministic")
+
+
+def _learning_curves(run: Path, out: Path, label: str) -> list[Path]:
+    from planargait.report.curves import learning_curves_figure, read_metrics
+
+    try:
+        metrics = read_metrics(run / "metrics.csv")
+    except InputError:
+        return []
+    x_key = "episodes" if (run / "config.toml").read_text().find('algo = "reinforce"') >= 0 else "env_steps"
+    return save_figure(learning_curves_figure({label: [metrics]}, x_key=x_key), out / "learning_curves")
