@@ -23,33 +23,10 @@ import argparse
 import time
 
 import numpy as np
-import pybullet
 
-from planargait.sim import robot
+from common import bare_loop
+
 from planargait.sim.walker import WalkerEnv
-
-
-def bare_loop(actions: np.ndarray, reset_on_fall: bool) -> float:
-    """Steps per second of a bare loop on the env's own simulator setup."""
-    env = WalkerEnv()
-    env.reset(seed=0)
-    client, body = env.client, env.body
-    cid = client._client
-    limits = env.torque_limits
-    joints = list(robot.JOINT_LINKS)
-    torque = pybullet.TORQUE_CONTROL
-    state = env._state_id
-    start = time.perf_counter()
-    for action in actions:
-        pybullet.setJointMotorControlArray(body, joints, torque, forces=(limits * action).tolist(), physicsClientId=cid)
-        pybullet.stepSimulation(physicsClientId=cid)
-        if reset_on_fall:
-            position, orientation = pybullet.getLinkState(body, robot.TORSO_LINK, physicsClientId=cid)[:2]
-            if position[2] < 0.8 or abs(pybullet.getEulerFromQuaternion(orientation)[1]) > 1.0:
-                pybullet.restoreState(state, physicsClientId=cid)
-    elapsed = time.perf_counter() - start
-    env.close()
-    return len(actions) / elapsed
 
 
 def env_loop(actions: np.ndarray, preset: str) -> tuple[float, int]:

@@ -102,6 +102,20 @@ def run_episode(policy: LoadedPolicy, config: TrainConfig, seed: int, path: Path
     return {"steps": steps, "terminated": bool(terminated), "return": total, "frames": frames}
 
 
+def render_states(config: TrainConfig, qpos: np.ndarray, qvel: np.ndarray, steps: list[int],
+                  width: int = 480, height: int = 360) -> dict[int, np.ndarray]:
+    """Images of recorded steps, placing the robot at each step's ``qpos``/``qvel`` (no replay)."""
+    env = make_env(config, render_mode="rgb_array", width=width, height=height)
+    frames = {}
+    try:
+        for step in steps:
+            env.reset(options={"qpos": qpos[step], "qvel": qvel[step]})
+            frames[step] = env.render()
+    finally:
+        env.close()
+    return frames
+
+
 def _maybe_render(env, step: int, render_steps, render_every: int, frames: dict) -> None:
     if (render_steps and step in render_steps) or (render_every and step % render_every == 0):
         frames[step] = env.render()

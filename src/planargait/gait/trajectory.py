@@ -6,8 +6,10 @@ Per control step t (T steps, 2 legs): ``t`` (T,), ``elevation`` (T,2,3) deg,
 without contact), ``heel_strike``, ``toe_off``, ``touchdown``, ``liftoff`` (T,2)
 bool, ``torso_xyz`` (T,3), ``torso_pitch`` (T,), ``joint_angles`` (T,6) rad,
 ``joint_speeds`` (T,6), ``torques`` (T,6) N m, ``actions`` (T,6),
-``reward_terms`` (T,K) with ``reward_names`` (K,). Scalars planargait adds:
-``dt`` (s), ``mass_kg`` and ``terminated`` (the episode ended in a fall).
+``reward_terms`` (T,K) with ``reward_names`` (K,). planargait adds ``qpos`` and
+``qvel`` (T,9), the walker's generalized coordinates (root x, z, pitch, six
+joints) from which any step can be shown again, and the scalars ``dt`` (s),
+``mass_kg`` and ``terminated`` (the episode ended in a fall).
 
 Only ``t`` and ``elevation`` are required to analyse a file, plus either the
 raw contact (``contact``, ``contact_s_min``, ``contact_s_max``; events are then
@@ -42,6 +44,8 @@ TRAJECTORY_SHAPES: dict[str, tuple] = {
     "torso_pitch": ("T",),
     "joint_angles": ("T", 6),
     "joint_speeds": ("T", 6),
+    "qpos": ("T", 9),
+    "qvel": ("T", 9),
     "torques": ("T", 6),
     "actions": ("T", 6),
     "reward_terms": ("T", "K"),

@@ -45,7 +45,6 @@ def motion_steps(heel_strike: np.ndarray, touchdown: np.ndarray | None, steps: i
 
 def write_evaluation_figures(evaluation: Evaluation, folder: Path, source_run: Path | None, video: bool,
                              figures: bool = True) -> list[Path]:
-    from planargait.evaluate.rollout import run_episode
     from planargait.report.analysis import human_reference
 
     out = folder / "figures"
@@ -60,32 +59,44 @@ def write_evaluation_figures(evaluation: Evaluation, folder: Path, source_run: P
     label = f"{evaluation.config.preset} ({evaluation.policy.algo}), episode {index}, seed {episode.seed}"
     if figures:
         human = human_reference("walk1")
-        try:
-            written += save_figure(elevation_loop_figure(recording, report, title=f"Planar covariation: {label}"),
-                                   out / "elevation_loop")
-        except DegenerateDataError:
-            pass  # an episode too short for a plane: the report says why
-        written += save_figure(cycle_angles_figure(recording, report, human), out / "elevation_cycle")
-        written += save_figure(joint_angles_figure(recording, report, np.degrees(arrays["joint_angles"]), human),
-                               out / "joint_angles")
-        written += save_figure(contact_pattern_figure(recording, arrays["contact_s_min"], arrays["contact_s_max"]),
-                               out / "contact_pattern")
-        steps, how = motion_steps(recording.heel_strike, recording.touchdown, episode.steps)
-        frames = run_episode(evaluation.policy, evaluation.config, episode.seed, render_steps=set(steps))["frames"]
-        _check_replay(frames, steps)
-        cycle = [f"({k + 1}) {100 * (s - steps[0]) / max(steps[-1] - steps[0], 1):.0f} %" for k, s in enumerate(steps)]
-        written += save_figure(motion_figure([frames[s] for s in steps], cycle, f"One step, {how}: {label}"),
-                               out / "motion")
+        tasks = [
+            ("elevation_loop", (recording, report, f"Planar covariation: {label}")),
+            ("elevation_cycle", (recording, report, human)),
+            ("joint_angles", (recording, report, np.degrees(arrays["joint_angles"]), human)),
+            ("contact_pattern", (recording, arrays["contact_s_min"], arrays["contact_s_max"])),
+        ]
         if source_run is not None:
-            written += _learning_curves(source_run, out, f"{evaluation.config.preset} ({evaluation.policy.algo})")
+            tasks.append(("learning_curves", (source_run, f"{evaluation.config.preset} ({evaluation.policy.algo})")))
+        # Figures are independent: draw them in worker processes while this one
+        # replays the episode for the motion frames.
+        with _pool() as pool:
+            futures = [pool.submit(_draw, kind, args, out / kind) for kind, args in tasks]
+            steps, how = motion_steps(recording.heel_strike, recording.touchdown, episode.steps)
+            frames = _frames(evaluation, arrays, episode.seed, steps)
+            cycle = [f"({k + 1}) {100 * (s - steps[0]) / max(steps[-1] - steps[0], 1):.0f} %" for k, s in enumerate(steps)]
+            written += save_figure(motion_figure([frames[s] for s in steps], cycle, f"One step, {how}: {label}"),
+                                   out / "motion")
+            for future in futures:
+                written += future.result()
     if video:
         from planargait.report.video import write_videos
 
-        frames = run_episode(evaluation.policy, evaluation.config, episode.seed, render_every=VIDEO_EVERY)["frames"]
+        frames = _frames(evaluation, arrays, episode.seed, list(range(0, episode.steps + 1, VIDEO_EVERY)))
         ordered = [frames[s] for s in sorted(frames)]
         control_dt = float(evaluation.config.env.get("control_dt", 0.0165))
         written += write_videos(ordered, folder / "video", fps=1.0 / (control_dt * VIDEO_EVERY))
     return written
+
+
+def _frames(evaluation: Evaluation, arrays: dict, seed: int, steps: list[int]) -> dict[int, np.ndarray]:
+    """Images of recorded steps: from the stored states, or by replaying the episode (older files)."""
+    from planargait.evaluate.rollout import render_states, run_episode
+
+    if "qpos" in arrays and "qvel" in arrays:
+        return render_states(evaluation.config, arrays["qpos"], arrays["qvel"], steps)
+    frames = run_episode(evaluation.policy, evaluation.config, seed, render_steps=set(steps))["frames"]
+    _check_replay(frames, steps)
+    return frames
 
 
 def _check_replay(frames: dict[int, np.ndarray], steps: list[int]) -> None:
@@ -94,12 +105,59 @@ def _check_replay(frames: dict[int, np.ndarray], steps: list[int]) -> None:
         raise InputError(f"the replay ended before step {missing[0]}; the policy or environment is not deterministic")
 
 
-def _learning_curves(run: Path, out: Path, label: str) -> list[Path]:
+def _pool():
+    """Two worker processes (forked: the figure code is already imported), or one where fork is missing."""
+    import concurrent.futures
+    import multiprocessing
+    import os
+
+    if "fork" not in multiprocessing.get_all_start_methods():
+        return concurrent.futures.ThreadPoolExecutor(max_workers=1)
+    _warm_up()
+    workers = max(1, min(2, os.cpu_count() or 1))
+    return concurrent.futures.ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("fork"))
+
+
+def _warm_up() -> None:
+    """Draw a tiny figure once, so forked workers inherit loaded fonts and caches."""
+    import io
+
+    import matplotlib.pyplot as plt
+
+    figure = plt.figure(figsize=(1, 1))
+    axes = figure.add_subplot(projection="3d")
+    axes.plot([0, 1], [0, 1], [0, 1])
+    axes.set_title("warm-up")
+    for fmt in ("png", "svg"):
+        figure.savefig(io.BytesIO(), format=fmt)
+    plt.close(figure)
+
+
+def _draw(kind: str, args: tuple, stem: Path) -> list[Path]:
+    """Build one figure and save it (runs in a worker process)."""
+    if kind == "elevation_loop":
+        recording, report, title = args
+        try:
+            return save_figure(elevation_loop_figure(recording, report, title=title), stem)
+        except DegenerateDataError:
+            return []  # an episode too short for a plane: the report says why
+    if kind == "elevation_cycle":
+        return save_figure(cycle_angles_figure(*args), stem)
+    if kind == "joint_angles":
+        return save_figure(joint_angles_figure(*args), stem)
+    if kind == "contact_pattern":
+        return save_figure(contact_pattern_figure(*args), stem)
+    if kind == "learning_curves":
+        return _learning_curves(*args, stem)
+    raise ValueError(kind)
+
+
+def _learning_curves(run: Path, label: str, stem: Path) -> list[Path]:
     from planargait.report.curves import learning_curves_figure, read_metrics
 
     try:
         metrics = read_metrics(run / "metrics.csv")
     except InputError:
         return []
-    x_key = "episodes" if (run / "config.toml").read_text().find('algo = "reinforce"') >= 0 else "env_steps"
-    return save_figure(learning_curves_figure({label: [metrics]}, x_key=x_key), out / "learning_curves")
+    x_key = "episodes" if 'algo = "reinforce"' in (run / "config.toml").read_text() else "env_steps"
+    return save_figure(learning_curves_figure({label: [metrics]}, x_key=x_key), stem)

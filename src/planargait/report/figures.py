@@ -13,6 +13,8 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
+# Text stays text in SVG: editable in a paper's figure, and much faster to write.
+matplotlib.rcParams["svg.fonttype"] = "none"
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
@@ -28,6 +30,7 @@ TOE_OFF_COLOR = "tab:red"
 PLANE_COLOR = "gold"
 LEG_COLORS = {"left": "tab:red", "right": "tab:blue"}
 CYCLE_POINTS = 101
+PNG_DPI = 120  # screen and report resolution; the SVG twin is for print
 
 
 def save_figure(figure: Figure, stem: str | Path, formats: tuple[str, ...] = ("png", "svg")) -> list[Path]:
@@ -36,7 +39,8 @@ def save_figure(figure: Figure, stem: str | Path, formats: tuple[str, ...] = ("p
     for fmt in formats:
         path = Path(f"{stem}.{fmt}")
         with atomic_path(path) as tmp:
-            figure.savefig(tmp, format=fmt, dpi=150, bbox_inches="tight")
+            # Layouts are set when the figure is built; bbox_inches="tight" would draw it twice.
+            figure.savefig(tmp, format=fmt, dpi=PNG_DPI)
         paths.append(path)
     plt.close(figure)
     return paths
@@ -271,8 +275,9 @@ def contact_pattern_figure(recording: GaitRecording, s_min: np.ndarray, s_max: n
     for leg, (ax, name) in enumerate(zip(axes, LEG_NAMES)):
         lo, hi = s_min[:, leg], s_max[:, leg]
         touching = np.isfinite(lo) & shown
-        ax.bar(t[touching], (hi - lo)[touching] + 0.02, bottom=lo[touching] - 0.01, width=dt,
-               color=LEG_COLORS[name], alpha=0.6, align="edge", lw=0, gid="contact")
+        # One polygon per leg (not a bar per step): fast to draw and small in SVG.
+        ax.fill_between(t, np.nan_to_num(lo - 0.01), np.nan_to_num(hi + 0.01), where=touching,
+                        step="post", color=LEG_COLORS[name], alpha=0.6, lw=0, gid="contact")
         for events, color, marker, gid, y in (
             (recording.heel_strike[:, leg], HEEL_STRIKE_COLOR, "v", "heel_strike", 1.12),
             (recording.toe_off[:, leg], TOE_OFF_COLOR, "^", "toe_off", -0.12),
@@ -298,16 +303,23 @@ def contact_pattern_figure(recording: GaitRecording, s_min: np.ndarray, s_max: n
 
 
 def motion_figure(frames: list[np.ndarray], labels: list[str], title: str) -> Figure:
-    """Frames of one step side by side (the paper's Figs. 4 and 6), each cropped to the robot."""
+    """Frames of one step side by side (the paper's Figs. 4 and 6), each cropped to the robot.
+
+    The frames are joined into one image first (one image to draw, not five).
+    """
     crops = [_crop_to_robot(frame) for frame in frames]
-    figure, axes = plt.subplots(1, len(crops), figsize=(2.2 * len(crops), 3.6))
-    axes = np.atleast_1d(axes)
-    for ax, image, label in zip(axes, crops, labels):
-        ax.imshow(image)
-        ax.set_title(label, fontsize=9)
-        ax.axis("off")
-    figure.suptitle(title)
-    figure.tight_layout()
+    gap = np.full((crops[0].shape[0], 8, 3), 255, dtype=np.uint8)
+    strip = np.hstack([part for crop in crops for part in (crop, gap)][:-1])
+    height, width = strip.shape[:2]
+    figure = plt.figure(figsize=(width / 100, height / 100 + 0.7), dpi=100)
+    axes = figure.add_axes((0, 0, 1, height / (height + 70)))
+    axes.imshow(strip, interpolation="none")
+    axes.axis("off")
+    step = crops[0].shape[1] + gap.shape[1]
+    for index, label in enumerate(labels):
+        figure.text((index * step + crops[0].shape[1] / 2) / width, (height + 8) / (height + 70), label,
+                    ha="center", va="bottom", fontsize=9)
+    figure.suptitle(title, fontsize=10, y=0.99)
     return figure
 
 

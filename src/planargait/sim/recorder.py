@@ -104,6 +104,8 @@ class TrajectoryRecorder(gym.Wrapper):
         rows["torso_pitch"].append(float(info["torso_pitch"]))
         rows["joint_angles"].append(np.asarray(info["joint_angles"], float))
         rows["joint_speeds"].append(np.asarray(info["joint_speeds"], float))
+        rows["qpos"].append(np.asarray(info["qpos"], float))
+        rows["qvel"].append(np.asarray(info["qvel"], float))
         rows["torques"].append(torques)
         rows["actions"].append(action)
         rows["reward_terms"].append(terms)
@@ -138,6 +140,8 @@ _ROW_KEYS = (
     "torso_pitch",
     "joint_angles",
     "joint_speeds",
+    "qpos",
+    "qvel",
     "torques",
     "actions",
     "reward_terms",

@@ -504,9 +504,13 @@ class WalkerEnv(gym.Env):
                 if az + length * uz <= tolerance:
                     s_max[leg] = 1.0
 
+        root = [s[0] for s in states[:3]]
+        root[1] += robot.TORSO_START_Z_M
         return {
             "q": q,
             "qd": qd,
+            "qpos": root + q,
+            "qvel": [s[1] for s in states[:3]] + qd,
             "torso_xyz": (tx, ty, tz),
             "rpy": (roll, pitch, yaw),
             "vel": vel,
@@ -582,6 +586,8 @@ class WalkerEnv(gym.Env):
             "x_position": tx,
             "joint_angles": np.array(sense["q"]),
             "joint_speeds": np.array(sense["qd"]),
+            "qpos": np.array(sense["qpos"]),
+            "qvel": np.array(sense["qvel"]),
             "torques": sense["torques"],
             "physics_blowup": blowup,
         }
