@@ -5,7 +5,8 @@ that steps the same walker with random actions, measured in the same run, and
 the wall time per 1,000 REINFORCE episodes with what the paper's 500,000 would
 cost here. Targets: reinforce >= 0.7x, ppo >= 0.5x.
 
-Run: .venv/bin/python benchmarks/train_throughput.py [--steps N]
+Run on a quiet machine (pause background training: kill -STOP / -CONT):
+.venv/bin/python benchmarks/train_throughput.py [--steps N]
 """
 
 from __future__ import annotations
@@ -38,8 +39,15 @@ def random_steps_per_s(config: TrainConfig, steps: int) -> float:
 
 
 def training_steps_per_s(config: TrainConfig, folder: Path) -> tuple[float, dict]:
+    """Env steps per second while training: between the first and last metrics rows
+    (so simulator start-up and the final checkpoint are left out)."""
+    from planargait.report.curves import read_metrics
+
     result = train(config, out=folder)
-    return result.counters["env_steps"] / result.wall_time_s, result.counters
+    metrics = read_metrics(folder / "metrics.csv")
+    steps = metrics["env_steps"][-1] - metrics["env_steps"][0]
+    seconds = metrics["wall_time_s"][-1] - metrics["wall_time_s"][0]
+    return steps / seconds, result.counters
 
 
 def main() -> None:
