@@ -76,3 +76,11 @@ def test_numpy_actor_equals_the_torch_policy(activation):
         mean, log_std = learner.policy(torch.as_tensor(obs))
     np.testing.assert_allclose(learner.mean_action(obs), mean.numpy(), atol=1e-5)
     np.testing.assert_allclose(learner._actor(obs)[1], log_std.numpy(), atol=1e-5)
+
+
+def test_written_out_log_prob_equals_torch_distributions():
+    learner = Reinforce(22, 6, ReinforceConfig(), seed=4)
+    obs = torch.randn(7, 22)
+    actions = torch.randn(7, 6)
+    expected = learner.policy.distribution(obs).log_prob(actions).sum(-1)
+    torch.testing.assert_close(learner.policy.log_prob(obs, actions), expected)

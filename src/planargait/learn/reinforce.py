@@ -16,6 +16,7 @@ action clipped to [-1, 1]; the log-probability is of the unclipped sample.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -26,6 +27,7 @@ from torch import nn
 from planargait.learn.config import ReinforceConfig
 
 _ACTIVATIONS = {"tanh": nn.Tanh, "relu": nn.ReLU, "elu": nn.ELU}
+_HALF_LOG_2PI = 0.5 * math.log(2.0 * math.pi)
 
 
 def mlp(sizes: list[int], activation: str) -> nn.Sequential:
@@ -59,6 +61,13 @@ class GaussianPolicy(nn.Module):
     def distribution(self, obs: torch.Tensor) -> torch.distributions.Normal:
         mean, log_std = self(obs)
         return torch.distributions.Normal(mean, log_std.exp())
+
+    def log_prob(self, obs: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
+        """Sum over action dimensions of the Gaussian log-density (written out: much
+        faster than ``torch.distributions`` on the small batches of one episode)."""
+        mean, log_std = self(obs)
+        z = (actions - mean) * torch.exp(-log_std)
+        return (-0.5 * z * z - log_std - _HALF_LOG_2PI).sum(-1)
 
 
 class ValueNet(nn.Module):
@@ -202,7 +211,7 @@ class Reinforce:
         advantages = returns - values.detach()
         if self.config.normalize_advantages and advantages.numel() > 1:
             advantages = (advantages - advantages.mean()) / (advantages.std() + 1e-8)
-        log_probs = self.policy.distribution(obs).log_prob(actions).sum(-1)
+        log_probs = self.policy.log_prob(obs, actions)
         policy_loss, value_loss = reinforce_losses(
             log_probs, values, advantages, returns, lengths, self.config.loss_reduction
         )

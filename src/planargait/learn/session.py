@@ -12,6 +12,8 @@ from tqdm import tqdm
 from planargait.learn.config import TrainConfig
 from planargait.learn.runs import RunDir, StopFlag
 
+TB_ROWS_PER_S = 10.0
+
 
 class TrainingSession:
     """Bookkeeping of one (possibly resumed) training run.
@@ -38,6 +40,7 @@ class TrainingSession:
         self._wall_before = wall_time_s
         self._started = time.perf_counter()
         self._last_checkpoint = time.perf_counter()
+        self._last_tb = 0.0
         self.checkpoint_s = 0.0
 
     @property
@@ -48,13 +51,18 @@ class TrainingSession:
         """Append a metrics row, write it to TensorBoard, advance the bar."""
         row["wall_time_s"] = self.wall_time_s
         self.run.append_metrics(row)
-        step = int(row["env_steps"])
-        for key, value in row.items():
-            if key not in ("env_steps", "wall_time_s") and isinstance(value, (int, float)) and math.isfinite(value):
-                self.writer.add_scalar(_tb_name(key), value, step)
-        self.bar.update(advance)
+        # metrics.csv keeps every row; TensorBoard gets at most TB_ROWS_PER_S of them,
+        # so thousands of short early episodes do not cost more than simulating them.
+        now = time.perf_counter()
+        if now - self._last_tb >= 1.0 / TB_ROWS_PER_S:
+            self._last_tb = now
+            step = int(row["env_steps"])
+            for key, value in row.items():
+                if key not in ("env_steps", "wall_time_s") and isinstance(value, (int, float)) and math.isfinite(value):
+                    self.writer.add_scalar(_tb_name(key), value, step)
         if row.get("return") is not None and math.isfinite(row["return"]):
-            self.bar.set_postfix(ret=f"{row['return']:.1f}", len=f"{row.get('episode_length', 0):.0f}")
+            self.bar.set_postfix(ret=f"{row['return']:.1f}", len=f"{row.get('episode_length', 0):.0f}", refresh=False)
+        self.bar.update(advance)
 
     def checkpoint_due(self) -> bool:
         return time.perf_counter() - self._last_checkpoint >= self.config.checkpoint_every_s
