@@ -170,6 +170,7 @@ def evaluate(
     preset: Annotated[str | None, typer.Option(help="Reward preset to evaluate under (default: the training preset).")] = None,
     video: Annotated[bool, typer.Option("--video", help="Also write video.gif (and video.mp4) of the featured episode.")] = False,
     figures: Annotated[bool, typer.Option(help="Write the figures.")] = True,
+    human_loop: Annotated[bool, typer.Option("--human-loop", help="Draw the bundled human trial's loop in the elevation-angle figure.")] = False,
     out: Annotated[Path | None, typer.Option("--out", help="Output folder (default: RUN/evaluation or ./<policy>_evaluation).")] = None,
 ) -> None:
     """Evaluate a trained walker: deterministic rollouts, gait reports and figures.
@@ -180,7 +181,7 @@ def evaluate(
     from planargait.evaluate import evaluate as run_evaluation
 
     result = run_evaluation(policy, out=out, episodes=episodes, seed=seed, preset=preset, video=video,
-                            figures=figures, progress=lambda done, total: console.print(f"episode {done}/{total}", end="\r"))
+                            figures=figures, human_loop=human_loop, progress=lambda done, total: console.print(f"episode {done}/{total}", end="\r"))
     print_evaluation(result)
     console.print(f"wrote the evaluation to {result.out}")
 

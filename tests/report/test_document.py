@@ -80,3 +80,26 @@ def test_report_renders_in_headless_chromium(inputs, tmp_path):
     assert loaded, "the page's load script did not run"
     assert loaded.group(1) == loaded.group(2) and int(loaded.group(2)) > 5
     assert "Uncaught" not in result.stderr and "SyntaxError" not in result.stderr
+
+
+def test_two_runs_get_learning_curves_across_runs_and_highlights(tmp_path):
+    runs = []
+    for seed in (0, 1):
+        run = tmp_path / f"run{seed}"
+        train(TrainConfig(episodes=3, seed=seed), out=run)
+        evaluate(run, episodes=1, figures=False)
+        runs.append(run)
+    write_report(runs, tmp_path / "report")
+    page = (tmp_path / "report" / "report.html").read_text()
+    assert "Learning curves across runs" in page
+    assert (tmp_path / "report" / "figures" / "learning_curves_comparison.png").is_file()
+    assert "proposed (reinforce) #2" in page
+
+
+def test_winner_needs_a_meaningful_margin():
+    from planargait.report.document import _winner
+
+    assert _winner([0.9, 0.5], "high", 0.1) == 0
+    assert _winner([0.9, 0.85], "high", 0.1) is None
+    assert _winner([1.0, 2.5], 1.3, 0.1) == 0
+    assert _winner([3.0, None], "low", 0.5) is None

@@ -66,3 +66,47 @@ def test_human_reference_curves_and_attribution():
     credits = [t.get_text() for t in figure.texts if t.get_gid() == "attribution"]
     assert credits and "CC BY 4.0" in credits[0]
     assert not [t for t in cycle_angles_figure(recording, report).texts if t.get_gid() == "attribution"]
+
+
+def test_loop_with_the_human_reference_in_the_same_axes():
+    from planargait.report.analysis import human_reference
+
+    recording, report = _data()
+    figure = elevation_loop_figure(recording, report, reference=human_reference("walk1"))
+    assert len(_by_gid(figure, "reference_loop")) == 4
+    assert any("CC BY 4.0" in t.get_text() for t in figure.texts)
+
+
+def test_contact_pattern_marks_every_event():
+    from planargait.gait.synthetic import synthetic_trajectory
+    from planargait.report.figures import contact_pattern_figure
+
+    arrays = synthetic_trajectory(steps=300)
+    recording = recording_from_trajectory(arrays)
+    figure = contact_pattern_figure(recording, arrays["contact_s_min"], arrays["contact_s_max"], max_seconds=None)
+    for leg, axes in enumerate(figure.axes[:2]):
+        strikes = [c for c in axes.get_children() if c.get_gid() == "heel_strike"][0]
+        offs = [c for c in axes.get_children() if c.get_gid() == "toe_off"][0]
+        assert len(strikes.get_offsets()) == recording.heel_strike[:, leg].sum()
+        assert len(offs.get_offsets()) == recording.toe_off[:, leg].sum()
+    assert [t.get_text() for t in figure.axes[0].get_yticklabels()] == ["heel", "mid", "toe"]
+
+
+def test_learning_curves_single_run_and_seeds():
+    from planargait.report.curves import learning_curves_figure
+
+    x = np.arange(1, 51, dtype=float)
+    run = {"episodes": x, "env_steps": x * 20, "episode_length": 20 + x, "return": x * 2, "policy_loss": -x}
+    figure = learning_curves_figure({"one": [run]}, x_key="episodes")
+    assert [a.get_title() for a in figure.axes] == ["steps per episode", "return per episode", "policy loss"]
+    assert {line.get_gid() for line in figure.axes[1].get_lines()} == {"raw:one", "smooth:one"}
+    figure = learning_curves_figure({"seeds": [run, {**run, "return": x * 3}]}, x_key="episodes")
+    assert [line.get_gid() for line in figure.axes[1].get_lines()] == ["mean:seeds"]
+
+
+def test_motion_figure_labels():
+    from planargait.report.figures import motion_figure
+
+    frames = [np.full((60, 80, 3), 200, np.uint8) for _ in range(5)]
+    figure = motion_figure(frames, [f"({i})" for i in range(1, 6)], "title")
+    assert [t.get_text() for t in figure.texts] == ["(1)", "(2)", "(3)", "(4)", "(5)", "title"]

@@ -123,7 +123,7 @@ def _maybe_render(env, step: int, render_steps, render_every: int, frames: dict)
 
 def evaluate(policy_or_run: str | Path, out: str | Path | None = None, episodes: int = 5, seed: int = 0,
              preset: str | None = None, video: bool = False, figures: bool = True,
-             progress=None) -> Evaluation:
+             human_loop: bool = False, progress=None) -> Evaluation:
     """Evaluate a policy (file, run folder or checkpoint) and write the results into ``out``."""
     if episodes < 1:
         raise InputError(f"--episodes must be >= 1, got {episodes}")
@@ -163,7 +163,7 @@ def evaluate(policy_or_run: str | Path, out: str | Path | None = None, episodes:
             from planargait.report.evaluation_figures import write_evaluation_figures
 
             write_evaluation_figures(evaluation, staging, source_run=_run_of(source), video=video,
-                                     figures=figures)
+                                     figures=figures, human_loop=human_loop)
     return evaluation
 
 

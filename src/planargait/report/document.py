@@ -83,13 +83,41 @@ def write_report(paths: list[str | Path], out: str | Path) -> list[Path]:
             target.mkdir(parents=True, exist_ok=True)
             for name, png in view.figures.items():
                 shutil.copyfile(png, target / png.name)
-        atomic_write_text(staging / "report.html", render_html(views))
-        atomic_write_text(staging / "report.md", render_markdown(views))
+        curves = _comparison_curves(views, staging / "figures")
+        atomic_write_text(staging / "report.html", render_html(views, curves))
+        atomic_write_text(staging / "report.md", render_markdown(views, curves))
         names = sorted(p.name for p in staging.iterdir())
     return [out / name for name in names]
 
 
 # -- content shared by both formats ---------------------------------------------------
+
+
+def _run_folder(view: ResultView) -> Path | None:
+    run = view.path.parent if view.path.name == "evaluation" else None
+    return run if run is not None and (run / "metrics.csv").is_file() else None
+
+
+def _comparison_curves(views: list[ResultView], folder: Path) -> Path | None:
+    """Learning curves of every run in the report, seeds of one condition as mean and spread."""
+    from planargait.report.curves import learning_curves_figure, read_metrics
+    from planargait.report.figures import save_figure
+
+    groups: dict[str, list] = {}
+    for view in views:
+        run = _run_folder(view)
+        if run is None:
+            continue
+        try:
+            metrics = read_metrics(run / "metrics.csv")
+        except InputError:
+            continue
+        groups.setdefault(view.label.split(" #")[0], []).append(metrics)
+    if sum(len(runs) for runs in groups.values()) < 2:
+        return None
+    folder.mkdir(parents=True, exist_ok=True)
+    save_figure(learning_curves_figure(groups), folder / "learning_curves_comparison", formats=("png",))
+    return folder / "learning_curves_comparison.png"
 
 
 def _unique_labels(views: list[ResultView]) -> None:
@@ -247,7 +275,7 @@ def _table_html(header: list[str], rows: list[list[str]], classes: list[str] | N
     return "".join(out)
 
 
-def render_html(views: list[ResultView]) -> str:
+def render_html(views: list[ResultView], curves: Path | None = None) -> str:
     title = "planargait report: " + ", ".join(v.label for v in views)
     parts = [f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>{html.escape(title)}</title>",
              f"<style>{_CSS}</style><script>{_CHECK_SCRIPT}</script></head><body>",
@@ -274,6 +302,12 @@ def render_html(views: list[ResultView]) -> str:
         notes = view.gait.get("notes") or []
         if notes:
             parts.append(f"<p class='note'><b>{html.escape(view.label)}</b>: " + "; ".join(html.escape(n) for n in notes) + "</p>")
+    if curves is not None:
+        data = base64.b64encode(curves.read_bytes()).decode()
+        parts.append("<h2 id='learning'>Learning curves across runs</h2>")
+        parts.append(f"<figure id='learning-curves-comparison'><img alt='learning curves of every run' "
+                     f"src='data:image/png;base64,{data}'><figcaption>Steps and return per episode and policy loss; "
+                     "several seeds of one condition as mean and spread (paper Figs. 8 and 9).</figcaption></figure>")
     parts.append("<h2 id='figures'>Figures</h2>")
     for view in views:
         if len(views) > 1:
@@ -305,7 +339,7 @@ def _table_md(header: list[str], rows: list[list[str]], better: list[int | None]
     return "\n".join(lines)
 
 
-def render_markdown(views: list[ResultView]) -> str:
+def render_markdown(views: list[ResultView], curves: Path | None = None) -> str:
     title = "planargait report: " + ", ".join(v.label for v in views)
     parts = [f"# {title}", "", f"Generated {time.strftime('%Y-%m-%d %H:%M')} by planargait {__version__}.", "",
              "## Planar covariation: PCA contributions (%)", ""]
@@ -316,7 +350,10 @@ def render_markdown(views: list[ResultView]) -> str:
     if len(views) > 1:
         parts += ["Bold: the more human-like value where the inputs differ by more than a meaningful margin.", ""]
     parts += [_table_md(["measure", *(v.label for v in views)], [[label, *cells] for label, cells, _ in rows3],
-                        [b for _, _, b in rows3]), "", "## Figures", ""]
+                        [b for _, _, b in rows3]), ""]
+    if curves is not None:
+        parts += ["## Learning curves across runs", "", f"![learning curves of every run](figures/{curves.name})", ""]
+    parts += ["## Figures", ""]
     for view in views:
         if len(views) > 1:
             parts += [f"### {view.label}", ""]

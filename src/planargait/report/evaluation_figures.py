@@ -44,7 +44,7 @@ def motion_steps(heel_strike: np.ndarray, touchdown: np.ndarray | None, steps: i
 
 
 def write_evaluation_figures(evaluation: Evaluation, folder: Path, source_run: Path | None, video: bool,
-                             figures: bool = True) -> list[Path]:
+                             figures: bool = True, human_loop: bool = False) -> list[Path]:
     from planargait.report.analysis import human_reference
 
     out = folder / "figures"
@@ -60,7 +60,7 @@ def write_evaluation_figures(evaluation: Evaluation, folder: Path, source_run: P
     if figures:
         human = human_reference("walk1")
         tasks = [
-            ("elevation_loop", (recording, report, f"Planar covariation: {label}")),
+            ("elevation_loop", (recording, report, f"Planar covariation: {label}", human if human_loop else None)),
             ("elevation_cycle", (recording, report, human)),
             ("joint_angles", (recording, report, np.degrees(arrays["joint_angles"]), human)),
             ("contact_pattern", (recording, arrays["contact_s_min"], arrays["contact_s_max"])),
@@ -136,9 +136,9 @@ def _warm_up() -> None:
 def _draw(kind: str, args: tuple, stem: Path) -> list[Path]:
     """Build one figure and save it (runs in a worker process)."""
     if kind == "elevation_loop":
-        recording, report, title = args
+        recording, report, title, reference = args
         try:
-            return save_figure(elevation_loop_figure(recording, report, title=title), stem)
+            return save_figure(elevation_loop_figure(recording, report, title=title, reference=reference), stem)
         except DegenerateDataError:
             return []  # an episode too short for a plane: the report says why
     if kind == "elevation_cycle":

@@ -55,28 +55,46 @@ def _leg_samples(recording: GaitRecording, report: GaitReport, leg: int) -> tupl
     return recording.elevation_deg[:, leg], mask
 
 
-def elevation_loop_figure(recording: GaitRecording, report: GaitReport, title: str | None = None) -> Figure:
-    """The paper's Figs. 5/7: each leg's 3-D loop and its plane, seen edge-on and from above."""
+def elevation_loop_figure(
+    recording: GaitRecording,
+    report: GaitReport,
+    title: str | None = None,
+    reference: tuple[GaitRecording, GaitReport] | None = None,
+) -> Figure:
+    """The paper's Figs. 5/7: each leg's 3-D loop and its plane, seen edge-on and from above.
+
+    With ``reference`` (e.g. a bundled human trial) that loop is drawn in grey in
+    the same axes, so the two gaits' planes and shapes can be compared directly.
+    """
     figure = plt.figure(figsize=(9, 9))
     for leg, name in enumerate(LEG_NAMES):
         angles, mask = _leg_samples(recording, report, leg)
         used = mask & np.isfinite(angles).all(axis=1)
         plane = fit_plane(angles[used])
+        extent = angles[used]
+        if reference is not None:
+            ref_angles, ref_mask = _leg_samples(reference[0], reference[1], leg)
+            ref_used = ref_mask & np.isfinite(ref_angles).all(axis=1)
+            extent = np.vstack([extent, ref_angles[ref_used]])
         for column, view in enumerate(("edge-on", "from above")):
             axes = figure.add_subplot(2, 2, 2 * leg + column + 1, projection="3d")
             _draw_loop(axes, angles, used, recording, leg, plane)
-            _set_view(axes, angles[used], plane, view)
+            if reference is not None:
+                loop = np.where(ref_used[:, None], ref_angles, np.nan)
+                axes.plot(loop[:, 0], loop[:, 1], loop[:, 2], color="0.6", lw=1.0, ls="--", gid="reference_loop")
+            _set_view(axes, extent, plane, view, main_direction_data=angles[used])
             axes.set_title(f"{name} leg, {view}\nPV3 {report.legs[name].pv[2]:.2f} %", fontsize=10)
     handles = [
         plt.Line2D([], [], color="0.3", label="elevation angles"),
+        *([plt.Line2D([], [], color="0.6", ls="--", label="human (bundled trial)")] if reference is not None else []),
         plt.Line2D([], [], color=HEEL_STRIKE_COLOR, marker="o", ls="", label="heel strike"),
         plt.Line2D([], [], color=TOE_OFF_COLOR, marker="o", ls="", label="toe off"),
         plt.Rectangle((0, 0), 1, 1, color=PLANE_COLOR, alpha=0.4, label="least-squares plane"),
     ]
-    figure.legend(handles=handles, loc="lower center", bbox_to_anchor=(0.5, 0.02), ncol=4, frameon=False)
+    figure.legend(handles=handles, loc="lower center", bbox_to_anchor=(0.5, 0.02), ncol=len(handles), frameon=False)
     figure.suptitle(title or f"Planar covariation: {Path(report.source).name}")
     figure.subplots_adjust(left=0.0, right=1.0, top=0.9, bottom=0.1, wspace=0.0, hspace=0.22)
-    _credit(figure, recording.attribution)
+    _credit(figure, recording.attribution, reference[0].attribution if reference is not None else None)
     return figure
 
 
@@ -120,11 +138,12 @@ def _plane_patch(data: np.ndarray, plane) -> np.ndarray:
     return origin + u[..., None] * basis[0] + v[..., None] * basis[1]
 
 
-def _set_view(axes, data: np.ndarray, plane, view: str) -> None:
+def _set_view(axes, data: np.ndarray, plane, view: str, main_direction_data: np.ndarray | None = None) -> None:
     """Orthographic camera along the plane (edge-on) or along its normal (from above)."""
     normal = plane.normal
     if view == "edge-on":
-        centred = data - data.mean(axis=0)
+        own = data if main_direction_data is None else main_direction_data
+        centred = own - own.mean(axis=0)
         main = np.linalg.svd(centred, full_matrices=False)[2][0]
         in_plane = main - (main @ normal) * normal
         direction = np.cross(normal, in_plane / np.linalg.norm(in_plane))
