@@ -169,3 +169,27 @@ def test_train_into_an_existing_run_leaves_it_untouched(tmp_path):
     assert process.returncode == 2 and "already holds a run" in stderr
     after = {p: p.read_bytes() for p in result.run.path.rglob("*") if p.is_file()}
     assert before == after
+
+
+def test_reinforce_load_policy_round_trip_gives_the_learners_actions(tmp_path):
+    from planargait.learn.reinforce import Reinforce
+
+    result = train(TrainConfig(episodes=2), out=tmp_path / "run")
+    state = read_checkpoint(result.run.checkpoints()[-1])
+    learner = Reinforce(22, 6, TrainConfig().reinforce, 0)
+    learner.load_state_dict(state["learner"])
+    obs = np.random.default_rng(1).normal(size=(4, 22))
+    expected = np.clip(learner.mean_action(obs.astype(np.float32)), -1, 1)
+    for source in (result.run.path, result.run.policy_path, result.run.checkpoints()[-1]):
+        np.testing.assert_allclose(load_policy(source).act(obs), expected, atol=1e-6)
+
+
+def test_metrics_without_rows_is_a_clear_error(tmp_path):
+    from planargait.report.curves import read_metrics
+
+    run = RunDir(tmp_path / "run")
+    run.create(TrainConfig())
+    with pytest.raises(InputError, match="no rows yet"):
+        read_metrics(run.metrics_path)
+    with pytest.raises(InputError, match="neither a policy.pt nor a valid checkpoint"):
+        load_policy(run.path)
