@@ -164,19 +164,61 @@ def _set_view(axes, data: np.ndarray, plane, view: str, main_direction_data: np.
     axes.set_proj_type("ortho")
 
 
-def cycle_curves(recording: GaitRecording, report: GaitReport, leg: int) -> np.ndarray:
-    """Angles of each analysed cycle resampled to 0..100 % cycle: ``(cycles, 101, 3)``."""
+def resample_cycles(recording: GaitRecording, report: GaitReport, leg: int, values: np.ndarray) -> np.ndarray:
+    """``values`` (T, 3) of each analysed cycle of ``leg`` over 0..100 %: ``(cycles, 101, 3)``.
+
+    Cycles with a missing sample are left out.
+    """
     basis = report.legs[LEG_NAMES[leg]].cycle_basis
     percent = np.linspace(0.0, 1.0, CYCLE_POINTS)
     curves = []
     for start, end in cycle_spans(recording, leg, basis):
-        stop = min(end + 1, recording.steps)
-        chunk = recording.elevation_deg[start:stop, leg]
+        chunk = values[start : min(end + 1, recording.steps)]
         if chunk.shape[0] < 3 or not np.isfinite(chunk).all():
             continue
         source = np.linspace(0.0, 1.0, chunk.shape[0])
         curves.append(np.stack([np.interp(percent, source, chunk[:, k]) for k in range(3)], axis=-1))
     return np.array(curves).reshape(-1, CYCLE_POINTS, 3)
+
+
+def cycle_curves(recording: GaitRecording, report: GaitReport, leg: int) -> np.ndarray:
+    """Elevation angles of each analysed cycle over 0..100 % cycle: ``(cycles, 101, 3)``."""
+    return resample_cycles(recording, report, leg, recording.elevation_deg[:, leg])
+
+
+def _cycle_panels(
+    sources: list[tuple[GaitRecording, GaitReport, np.ndarray, str]],
+    titles: tuple[str, str, str],
+    ylabel: str,
+    suptitle: str,
+) -> Figure:
+    """Three panels of mean and spread over the gait cycle per leg; ``sources`` are
+    (recording, report, values (T, 2, 3), label) with label "" for the main gait."""
+    figure, axes = plt.subplots(1, 3, figsize=(12, 3.6), sharex=True)
+    percent = np.linspace(0, 100, CYCLE_POINTS)
+    for recording, report, values, label in sources:
+        for leg, name in enumerate(LEG_NAMES):
+            curves = resample_cycles(recording, report, leg, values[:, leg])
+            if curves.shape[0] == 0:
+                continue
+            mean, spread = curves.mean(axis=0), curves.std(axis=0)
+            color = "0.55" if label else LEG_COLORS[name]
+            style = "--" if label and name == "right" else "-"
+            tag = f"{label} {name}".strip()
+            for k, ax in enumerate(axes):
+                ax.plot(percent, mean[:, k], color=color, ls=style, lw=1.6, label=f"{tag} (n={curves.shape[0]})")
+                ax.fill_between(percent, mean[:, k] - spread[:, k], mean[:, k] + spread[:, k], color=color, alpha=0.2, lw=0)
+    basis = sources[0][1].legs["left"].cycle_basis.replace("_", " ")
+    for ax, title in zip(axes, titles):
+        ax.set_title(title)
+        ax.set_xlabel(f"% gait cycle ({basis} to {basis})" if basis != "whole" else "% of record")
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7, frameon=False)
+    figure.suptitle(suptitle)
+    figure.tight_layout(rect=(0, 0.04, 1, 1))
+    _credit(figure, *(source[0].attribution for source in sources))
+    return figure
 
 
 def cycle_angles_figure(
@@ -186,48 +228,11 @@ def cycle_angles_figure(
     reference_label: str = "human",
 ) -> Figure:
     """Thigh, shank and foot angles against % gait cycle, mean and spread per leg."""
-    figure, axes = plt.subplots(1, 3, figsize=(12, 3.6), sharex=True)
-    percent = np.linspace(0, 100, CYCLE_POINTS)
-    sources = [(recording, report, "")]
+    sources = [(recording, report, recording.elevation_deg, "")]
     if reference is not None:
-        sources.append((reference[0], reference[1], reference_label))
-    for rec, rep, label in sources:
-        for leg, name in enumerate(LEG_NAMES):
-            curves = cycle_curves(rec, rep, leg)
-            if curves.shape[0] == 0:
-                continue
-            mean, spread = curves.mean(axis=0), curves.std(axis=0)
-            color = "0.55" if label else LEG_COLORS[name]
-            style = "--" if label and name == "right" else "-"
-            for k, ax in enumerate(axes):
-                tag = f"{label} {name}".strip()
-                ax.plot(percent, mean[:, k], color=color, ls=style, lw=1.6, label=f"{tag} (n={curves.shape[0]})")
-                ax.fill_between(percent, mean[:, k] - spread[:, k], mean[:, k] + spread[:, k], color=color, alpha=0.2, lw=0)
-    basis = report.legs["left"].cycle_basis.replace("_", " ")
-    for k, ax in enumerate(axes):
-        ax.set_title(f"{SEGMENT_NAMES[k]} elevation")
-        ax.set_xlabel(f"% gait cycle ({basis} to {basis})" if basis != "whole" else "% of record")
-        ax.set_ylabel("angle (deg)")
-        ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=7, frameon=False)
-    figure.suptitle(f"Elevation angles over the gait cycle: {Path(report.source).name}")
-    figure.tight_layout(rect=(0, 0.04, 1, 1))
-    _credit(figure, recording.attribution, reference[0].attribution if reference else None)
-    return figure
-
-
-def joint_cycle_curves(recording: GaitRecording, report: GaitReport, leg: int, joint_angles_deg: np.ndarray) -> np.ndarray:
-    """Joint angles (hip, knee, ankle) of each analysed cycle over 0..100 %: ``(cycles, 101, 3)``."""
-    basis = report.legs[LEG_NAMES[leg]].cycle_basis
-    percent = np.linspace(0.0, 1.0, CYCLE_POINTS)
-    curves = []
-    for start, end in cycle_spans(recording, leg, basis):
-        chunk = joint_angles_deg[start : min(end + 1, recording.steps), 3 * leg : 3 * leg + 3]
-        if chunk.shape[0] < 3 or not np.isfinite(chunk).all():
-            continue
-        source = np.linspace(0.0, 1.0, chunk.shape[0])
-        curves.append(np.stack([np.interp(percent, source, chunk[:, k]) for k in range(3)], axis=-1))
-    return np.array(curves).reshape(-1, CYCLE_POINTS, 3)
+        sources.append((reference[0], reference[1], reference[0].elevation_deg, reference_label))
+    return _cycle_panels(sources, tuple(f"{segment} elevation" for segment in SEGMENT_NAMES), "angle (deg)",
+                         f"Elevation angles over the gait cycle: {Path(report.source).name}")
 
 
 def joints_from_elevation_deg(elevation_deg: np.ndarray) -> np.ndarray:
@@ -249,35 +254,13 @@ def joint_angles_figure(
     reference: tuple[GaitRecording, GaitReport] | None = None,
     reference_label: str = "human",
 ) -> Figure:
-    """Hip, knee and ankle angles against % gait cycle, mean and spread, with an optional human reference."""
-    figure, axes = plt.subplots(1, 3, figsize=(12, 3.6), sharex=True)
-    percent = np.linspace(0, 100, CYCLE_POINTS)
-    sources = [(recording, report, joint_angles_deg, "")]
+    """Hip, knee and ankle angles (``(T, 6)`` deg, leg order) against % gait cycle, with an optional human reference."""
+    sources = [(recording, report, joint_angles_deg.reshape(-1, 2, 3), "")]
     if reference is not None:
-        sources.append((reference[0], reference[1], joints_from_elevation_deg(reference[0].elevation_deg), reference_label))
-    for rec, rep, joints, label in sources:
-        for leg, name in enumerate(LEG_NAMES):
-            curves = joint_cycle_curves(rec, rep, leg, joints)
-            if curves.shape[0] == 0:
-                continue
-            mean, spread = curves.mean(axis=0), curves.std(axis=0)
-            color = "0.55" if label else LEG_COLORS[name]
-            style = "--" if label and name == "right" else "-"
-            for k, ax in enumerate(axes):
-                ax.plot(percent, mean[:, k], color=color, ls=style, lw=1.6,
-                        label=f"{f'{label} {name}'.strip()} (n={curves.shape[0]})")
-                ax.fill_between(percent, mean[:, k] - spread[:, k], mean[:, k] + spread[:, k], color=color, alpha=0.2, lw=0)
-    titles = ("hip (flexion +)", "knee (flexion -)", "ankle (dorsiflexion +)")
-    for ax, title in zip(axes, titles):
-        ax.set_title(title)
-        ax.set_xlabel("% gait cycle")
-        ax.set_ylabel("joint angle (deg)")
-        ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=7, frameon=False)
-    figure.suptitle(f"Joint angles over the gait cycle: {Path(report.source).name}")
-    figure.tight_layout(rect=(0, 0.04, 1, 1))
-    _credit(figure, recording.attribution, reference[0].attribution if reference else None)
-    return figure
+        human_joints = joints_from_elevation_deg(reference[0].elevation_deg).reshape(-1, 2, 3)
+        sources.append((reference[0], reference[1], human_joints, reference_label))
+    return _cycle_panels(sources, ("hip (flexion +)", "knee (flexion -)", "ankle (dorsiflexion +)"),
+                         "joint angle (deg)", f"Joint angles over the gait cycle: {Path(report.source).name}")
 
 
 def contact_pattern_figure(recording: GaitRecording, s_min: np.ndarray, s_max: np.ndarray,
