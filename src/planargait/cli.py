@@ -198,6 +198,40 @@ def report(
     console.print(f"wrote {', '.join(p.name for p in files)} to {out}")
 
 
+@app.command()
+def sweep(
+    sweep_file: Annotated[Path, typer.Argument(help="Sweep TOML file (shipped: sweeps/paper.toml, sweeps/ablation.toml).")],
+    address: Annotated[str | None, typer.Option(help="Ray cluster: auto or ray://HOST:PORT (default: a local Ray).")] = None,
+    cpus: Annotated[int | None, typer.Option(help="CPUs of the local Ray (default: all).")] = None,
+    out: Annotated[Path | None, typer.Option("--out", help="Output folder (default: sweeps_out/<name>).")] = None,
+    resume: Annotated[bool, typer.Option("--resume", help="Continue a killed sweep: keep finished trials, rerun the rest.")] = False,
+    smoke: Annotated[bool, typer.Option("--smoke", help="The sweep file's [smoke] scale: the whole sweep in minutes.")] = False,
+    cpus_per_trial: Annotated[float, typer.Option(help="CPUs reserved per trial.")] = 1.0,
+) -> None:
+    """Run a sweep (seeds x reward variants x learners) on Ray Tune: train, evaluate, record each trial.
+
+    Writes results.csv (one row per trial: swept fields, final return, gait
+    metrics), summary.md and summary.png (mean and spread per condition) as
+    trials finish, and every trial's run folder under trials/.
+    """
+    from planargait.sweep.runner import require_ray, run_sweep
+    from planargait.sweep.spec import load_sweep
+
+    require_ray()
+    if cpus is not None and cpus < 1:
+        raise InputError(f"--cpus must be >= 1, got {cpus}")
+    if cpus_per_trial <= 0:
+        raise InputError(f"--cpus-per-trial must be > 0, got {cpus_per_trial}")
+    spec = load_sweep(sweep_file, smoke=smoke)
+    target = out or Path("sweeps_out") / (spec.name + ("-smoke" if smoke else ""))
+    console.print(f"sweep {spec.name}: {len(spec.trials)} trials over {', '.join(spec.swept) or 'nothing'}")
+    result = run_sweep(spec, target, address=address, cpus=cpus, resume=resume, cpus_per_trial=cpus_per_trial)
+    failed = result.failed
+    console.print(f"{len(result.rows) - len(failed)} trials finished, {len(failed)} failed; results in {result.out}")
+    for row in failed:
+        console.print(f"[red]failed[/red] {row['trial_id']}: {row.get('error', '')}")
+
+
 def print_evaluation(result) -> None:
     from planargait.report.document import ResultView, metric_rows
 

@@ -1,0 +1,217 @@
+"""``planargait sweep``: every trial of a sweep file trains, evaluates and records its gait report, on Ray Tune.
+
+Ray starts locally (``ray.init(num_cpus=N)``) unless an address is given, in
+which case the same sweep runs on that cluster. Each trial gets one CPU and one
+torch thread by default. Results are rewritten as trials finish; a killed sweep
+restarted with ``--resume`` keeps its finished and failed trials and reruns only
+the unfinished ones (an unfinished trial continues from its run's checkpoint).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import socket
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+from urllib.parse import urlparse
+
+from planargait.errors import InputError, PlanarGaitError
+from planargait.sweep.results import flatten_gait, write_results
+from planargait.sweep.spec import SweepSpec
+
+TUNE_NAME = "tune"
+SPEC_FILE = "sweep.json"
+RAY_INSTALL_HINT = "Ray is not installed; install it with: pip install 'planargait[ray]'"
+
+
+def require_ray():
+    try:
+        import ray
+        from ray import tune
+    except ImportError:
+        raise InputError(RAY_INSTALL_HINT) from None
+    return ray, tune
+
+
+@dataclass
+class SweepResult:
+    out: Path
+    rows: list[dict[str, Any]]
+
+    @property
+    def failed(self) -> list[dict[str, Any]]:
+        return [r for r in self.rows if r["status"] != "ok"]
+
+
+def run_trial(tune_config: dict[str, Any]) -> dict[str, Any]:
+    """Train, evaluate and report one trial (runs in a Ray worker)."""
+    import torch
+
+    from planargait.evaluate import evaluate
+    from planargait.learn.config import config_from_dict
+    from planargait.learn.trainer import train
+
+    trial = tune_config["trial"]
+    config = config_from_dict(trial["config"], source=f"trial {trial['id']}")
+    torch.set_num_threads(config.torch_threads)
+    if trial.get("fail"):
+        raise RuntimeError(f"trial {trial['id']} was told to fail (test hook)")
+    run_dir = Path(trial["run_dir"])
+    resume = run_dir / "config.toml"
+    if resume.is_file() and any((run_dir / "checkpoints").glob("ckpt_*.pt")):
+        result = train(config, resume=run_dir)
+    else:
+        if run_dir.exists():
+            import shutil
+
+            shutil.rmtree(run_dir)  # a trial killed before its first checkpoint starts again
+        result = train(config, out=run_dir)
+    evaluation = evaluate(run_dir, out=run_dir / "evaluation", episodes=trial["episodes"], seed=trial["eval_seed"],
+                          figures=False)
+    metrics = flatten_gait(evaluation.summary)
+    metrics.update(status="ok", trial_id=trial["id"], run_dir=str(run_dir), error="",
+                   train_env_steps=result.counters["env_steps"])
+    return metrics
+
+
+def connect(address: str | None, cpus: int | None):
+    """Start local Ray, or connect to the cluster at ``address`` (``auto`` or ``ray://HOST:PORT``)."""
+    ray, _ = require_ray()
+    if address is None:
+        ray.init(num_cpus=cpus or os.cpu_count(), include_dashboard=False, log_to_driver=False,
+                 configure_logging=False, ignore_reinit_error=True)
+        return ray
+    if address != "auto":
+        _check_reachable(address)
+    try:
+        ray.init(address=address, log_to_driver=False, configure_logging=False, ignore_reinit_error=True)
+    except (ConnectionError, RuntimeError, TimeoutError) as error:
+        raise InputError(f"cannot connect to the Ray cluster at {address!r} ({str(error).splitlines()[0]}); "
+                         "start it with 'ray start --head' or check the address") from None
+    return ray
+
+
+def _check_reachable(address: str, timeout_s: float = 5.0) -> None:
+    parsed = urlparse(address if "://" in address else f"ray://{address}")
+    if not parsed.hostname or not parsed.port:
+        raise InputError(f"--address {address!r} is not auto or HOST:PORT (e.g. ray://10.0.0.5:10001)")
+    try:
+        with socket.create_connection((parsed.hostname, parsed.port), timeout=timeout_s):
+            pass
+    except OSError as error:
+        raise InputError(f"cannot reach the Ray cluster at {parsed.hostname}:{parsed.port} "
+                         f"({error.strerror or error}); check the address and that the cluster is running") from None
+
+
+def run_sweep(spec: SweepSpec, out: str | Path, address: str | None = None, cpus: int | None = None,
+              resume: bool = False, cpus_per_trial: float = 1.0, fail_trials: set[str] | None = None) -> SweepResult:
+    """Run every trial of ``spec`` on Ray Tune; results land in ``out`` as they finish."""
+    ray, tune = require_ray()
+    out = Path(out).resolve()
+    experiment = out / TUNE_NAME
+    if resume and not experiment.is_dir():
+        raise InputError(f"--resume {out}: no sweep was started there; run it without --resume first")
+    if not resume and experiment.exists():
+        raise InputError(f"{out} already holds a sweep; continue it with --resume or pick another --out")
+    out.mkdir(parents=True, exist_ok=True)
+    _save_spec(out, spec)
+    trials = [
+        {"id": t.trial_id, "config": t.config.to_dict(), "run_dir": str(out / "trials" / t.trial_id),
+         "episodes": spec.eval_episodes, "eval_seed": spec.eval_seed,
+         "fail": bool(fail_trials and t.trial_id in fail_trials), "params": t.params}
+        for t in spec.trials
+    ]
+    rows: dict[str, dict[str, Any]] = {}
+    connect(address, cpus)
+    recorder = _make_callback(out, spec, rows)
+    try:
+        trainable = tune.with_resources(run_trial, {"cpu": cpus_per_trial})
+        if resume:
+            tuner = tune.Tuner.restore(str(experiment), trainable=trainable, resume_unfinished=True,
+                                       resume_errored=False, restart_errored=False)
+        else:
+            tuner = tune.Tuner(
+                trainable,
+                param_space={"trial": tune.grid_search(trials)},
+                tune_config=tune.TuneConfig(max_concurrent_trials=None, reuse_actors=False),
+                run_config=tune.RunConfig(name=TUNE_NAME, storage_path=str(out), verbose=0,
+                                          failure_config=tune.FailureConfig(max_failures=0, fail_fast=False),
+                                          callbacks=[recorder]),
+            )
+        if resume:
+            # A restored Tuner keeps the run settings it pickled; attach this session's
+            # callback so results are still written as trials finish.
+            internal = getattr(tuner, "_local_tuner", None)
+            if internal is not None and hasattr(internal, "_run_config"):
+                internal._run_config.callbacks = [recorder]
+        grid = tuner.fit()
+        for result in grid:
+            _record(rows, spec, result.config["trial"], result.metrics, result.error)
+        write_results(out, spec.swept, list(rows.values()))
+    finally:
+        ray.shutdown()
+    return SweepResult(out, list(rows.values()))
+
+
+def _save_spec(out: Path, spec: SweepSpec) -> None:
+    from planargait.atomic import atomic_write_text
+
+    data = {"name": spec.name, "source": spec.source, "swept": spec.swept,
+            "trials": [{"id": t.trial_id, "params": t.params} for t in spec.trials],
+            "evaluate": {"episodes": spec.eval_episodes, "seed": spec.eval_seed},
+            "written": time.strftime("%Y-%m-%d %H:%M:%S")}
+    atomic_write_text(out / SPEC_FILE, json.dumps(data, indent=2) + "\n")
+
+
+def _record(rows: dict, spec: SweepSpec, trial: dict[str, Any], metrics: dict[str, Any] | None, error) -> None:
+    row: dict[str, Any] = {}
+    if error is None and metrics and metrics.get("status") == "ok":
+        row.update({k: v for k, v in metrics.items() if k not in ("config",)})
+        row["status"] = "ok"
+    else:
+        row["status"] = "failed"
+        row["error"] = _error_line(error)
+    # Tune adds its own trial_id to the metrics; ours names the settings.
+    row.update(trial.get("params", {}), trial_id=trial["id"], run_dir=trial["run_dir"])
+    rows[trial["id"]] = row
+
+
+def _error_line(error) -> str:
+    if error is None:
+        return "trial did not finish"
+    text = str(error).strip().splitlines()
+    last = [line for line in text if line.strip()]
+    return (last[-1] if last else type(error).__name__)[:300]
+
+
+def _make_callback(out: Path, spec: SweepSpec, rows: dict):
+    """A Tune callback that rewrites the results each time a trial completes or fails."""
+    from ray import tune
+
+    class ResultsCallback(tune.Callback):
+        def _write(self, trials) -> None:
+            for trial in trials:
+                status = getattr(trial, "status", "")
+                if status == "TERMINATED":
+                    _record(rows, spec, trial.config["trial"], trial.last_result, None)
+                elif status == "ERROR":
+                    _record(rows, spec, trial.config["trial"], None, _trial_error(trial))
+            write_results(out, spec.swept, list(rows.values()))
+
+        def on_trial_complete(self, iteration, trials, trial, **info):
+            self._write(trials)
+
+        def on_trial_error(self, iteration, trials, trial, **info):
+            self._write(trials)
+
+    return ResultsCallback()
+
+
+def _trial_error(trial) -> str:
+    path = getattr(trial, "error_file", None)
+    if path and Path(path).is_file():
+        return Path(path).read_text()
+    return "trial failed"

@@ -1,0 +1,90 @@
+"""Sweeps on a real local Ray (2 CPUs): results, a failing trial, kill and resume, bad addresses."""
+
+import csv
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from planargait.errors import InputError
+from planargait.sweep.spec import parse_sweep
+
+ray = pytest.importorskip("ray", reason="Ray is an optional extra: pip install 'planargait[ray]'")
+
+from planargait.sweep.runner import connect, run_sweep  # noqa: E402
+
+SMOKE = {
+    "base": {"algo": "reinforce", "episodes": 3},
+    "grid": {"preset": ["proposed", "comparative"], "seed": [0, 1]},
+    "evaluate": {"episodes": 1},
+}
+
+
+def _rows(path):
+    with open(path, newline="") as handle:
+        return list(csv.DictReader(handle))
+
+
+def test_smoke_sweep_with_a_failing_trial(tmp_path):
+    spec = parse_sweep(SMOKE)
+    result = run_sweep(spec, tmp_path / "sweep", cpus=2, fail_trials={"preset=comparative,seed=1"})
+    rows = _rows(tmp_path / "sweep" / "results.csv")
+    assert len(rows) == 4
+    status = {r["trial_id"]: r["status"] for r in rows}
+    assert status.pop("preset=comparative,seed=1") == "failed"
+    assert set(status.values()) == {"ok"}
+    failed = [r for r in rows if r["status"] == "failed"][0]
+    assert "told to fail" in failed["error"]
+    ok = [r for r in rows if r["status"] == "ok"]
+    assert all(r["preset"] and r["seed"] != "" and r["return_mean"] != "" and r["pv3_left"] != "" for r in ok)
+    summary = (tmp_path / "sweep" / "summary.md").read_text()
+    assert "preset=proposed | 2" in summary and "Failed trials" in summary
+    assert (tmp_path / "sweep" / "summary.png").is_file()
+    assert len(result.failed) == 1
+    with pytest.raises(InputError, match="already holds a sweep"):
+        run_sweep(spec, tmp_path / "sweep", cpus=2)
+
+
+def test_killed_sweep_resumes_only_unfinished_trials(tmp_path):
+    sweep_file = tmp_path / "s.toml"
+    sweep_file.write_text(
+        '[base]\nalgo = "reinforce"\nepisodes = 3\n[grid]\npreset = ["proposed", "comparative"]\nseed = [0, 1, 2]\n'
+        "[evaluate]\nepisodes = 1\n"
+    )
+    out = tmp_path / "sweep"
+    process = subprocess.Popen(
+        [sys.executable, "-m", "planargait.cli", "sweep", str(sweep_file), "--cpus", "1", "--out", str(out)],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True,
+    )
+    deadline = time.time() + 240
+    while time.time() < deadline:
+        results = out / "results.csv"
+        if results.is_file() and sum(r["status"] == "ok" for r in _rows(results)) >= 1:
+            break
+        time.sleep(0.5)
+    os.killpg(process.pid, signal.SIGKILL)
+    process.wait()
+    finished_before = {r["trial_id"] for r in _rows(out / "results.csv") if r["status"] == "ok"}
+    assert 1 <= len(finished_before) < 6
+    stamps = {t: (out / "trials" / t / "evaluation" / "gait.json").stat().st_mtime for t in finished_before}
+    resumed = subprocess.run(
+        [sys.executable, "-m", "planargait.cli", "sweep", str(sweep_file), "--cpus", "2", "--out", str(out), "--resume"],
+        capture_output=True, text=True, timeout=300,
+    )
+    assert resumed.returncode == 0, resumed.stderr[-2000:]
+    rows = _rows(out / "results.csv")
+    assert len(rows) == 6 and {r["status"] for r in rows} == {"ok"}
+    for trial, stamp in stamps.items():  # finished trials were not run again
+        assert (out / "trials" / trial / "evaluation" / "gait.json").stat().st_mtime == stamp
+
+
+def test_unreachable_cluster_is_a_clear_error_not_a_hang():
+    start = time.time()
+    with pytest.raises(InputError, match="cannot reach the Ray cluster at 127.0.0.1:9"):
+        connect("ray://127.0.0.1:9", None)
+    with pytest.raises(InputError, match="not auto or HOST:PORT"):
+        connect("ray://nohost", None)
+    assert time.time() - start < 20

@@ -1,0 +1,81 @@
+import pytest
+
+from planargait.errors import InputError
+from planargait.sweep.spec import load_sweep, parse_sweep
+
+
+def test_grid_and_random_samples_cross():
+    spec = parse_sweep({
+        "base": {"algo": "reinforce", "episodes": 3},
+        "grid": {"preset": ["proposed", "comparative"], "seed": [0, 1]},
+        "random": {"samples": 2, "seed": 5, "reinforce.policy_lr": {"loguniform": [1e-5, 1e-3]},
+                   "reinforce.activation": {"choice": ["tanh", "relu"]}},
+    })
+    assert len(spec.trials) == 8
+    assert spec.swept == ["preset", "seed", "reinforce.policy_lr", "reinforce.activation"]
+    lrs = {t.config.reinforce.policy_lr for t in spec.trials}
+    assert len(lrs) == 2 and all(1e-5 <= lr <= 1e-3 for lr in lrs)
+    assert {t.config.preset for t in spec.trials} == {"proposed", "comparative"}
+    assert spec.trials[0].config.episodes == 3
+    again = parse_sweep({"base": {"algo": "reinforce"}, "grid": {"seed": [0]},
+                         "random": {"samples": 2, "seed": 5, "reinforce.policy_lr": {"loguniform": [1e-5, 1e-3]}}})
+    assert {t.config.reinforce.policy_lr for t in again.trials} == lrs  # same seed, same draws
+
+
+def test_shipped_sweeps_parse_at_both_scales():
+    paper = load_sweep("sweeps/paper.toml")
+    assert len(paper.trials) == 10 and paper.trials[0].config.steps == 2_000_000
+    smoke = load_sweep("sweeps/paper.toml", smoke=True)
+    assert len(smoke.trials) == 4 and smoke.trials[0].config.steps == 32768 and smoke.eval_episodes == 1
+    ablation = load_sweep("sweeps/ablation.toml")
+    assert {t.config.preset for t in ablation.trials} == {"proposed", "planar_deg", "heel_bonus", "pv3", "comparative"}
+
+
+@pytest.mark.parametrize(
+    "data, message",
+    [
+        ({"grids": {}}, "unknown sweep table"),
+        ({"grid": {"preset": []}}, "grid.preset is empty"),
+        ({"grid": {"preset": "proposed"}}, "must be a list"),
+        ({"grid": {"presett": ["proposed"]}}, "unknown config key"),
+        ({"grid": {"seed": ["zero"]}}, "seed must be a int"),
+        ({"grid": {"preset": ["walk"]}}, "unknown reward preset"),
+        ({"base": {"episodes": "many"}}, "episodes must be a int"),
+        ({"evaluate": {"episodes": 0}}, "evaluate.episodes"),
+        ({"evaluate": {"runs": 1}}, "unknown [evaluate] key"),
+        ({"random": {"samples": 0}}, "random.samples"),
+        ({"random": {"samples": 2, "reinforce.gamma": {"normal": [0, 1]}}}, "unknown distribution"),
+        ({"random": {"samples": 2, "reinforce.gamma": {"uniform": [1, 0]}}}, "low < high"),
+        ({"grid": {"seed": [1, 1]}}, "same settings"),
+    ],
+)
+def test_bad_sweep_files_name_the_field(data, message):
+    with pytest.raises(InputError) as error:
+        parse_sweep(data)
+    assert message in str(error.value) and "\n" not in str(error.value)
+
+
+def test_missing_and_broken_files(tmp_path):
+    with pytest.raises(InputError, match="no such sweep file"):
+        load_sweep(tmp_path / "none.toml")
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[grid\n")
+    with pytest.raises(InputError, match="not valid TOML"):
+        load_sweep(bad)
+
+
+def test_without_ray_the_sweep_says_how_to_install_it(monkeypatch):
+    import builtins
+
+    from planargait.sweep.runner import require_ray
+
+    real_import = builtins.__import__
+
+    def no_ray(name, *args, **kwargs):
+        if name == "ray" or name.startswith("ray."):
+            raise ImportError("No module named 'ray'")
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", no_ray)
+    with pytest.raises(InputError, match=r"pip install 'planargait\[ray\]'"):
+        require_ray()
