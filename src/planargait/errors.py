@@ -27,3 +27,11 @@ class DegenerateDataError(InputError):
 def unknown_name(kind: str, name: str, valid: list[str] | tuple[str, ...]) -> InputError:
     """An :class:`InputError` for an unknown name that lists the valid ones."""
     return InputError(f"unknown {kind} {name!r}; valid: {', '.join(map(str, valid))}")
+
+
+class TrainingDiverged(PlanarGaitError):
+    """NaN or Inf appeared in training (observations, losses, gradients or parameters).
+
+    Training stops before the bad values reach a checkpoint; the run can be
+    resumed from its last valid checkpoint with other settings.
+    """

@@ -193,3 +193,28 @@ def test_metrics_without_rows_is_a_clear_error(tmp_path):
         read_metrics(run.metrics_path)
     with pytest.raises(InputError, match="neither a policy.pt nor a valid checkpoint"):
         load_policy(run.path)
+
+
+def test_non_finite_loss_stops_with_a_valid_checkpoint(tmp_path, monkeypatch):
+    from planargait.errors import TrainingDiverged
+    from planargait.learn import reinforce
+
+    calls = {"n": 0}
+    real = reinforce.reinforce_losses
+
+    def poisoned(*args, **kwargs):
+        calls["n"] += 1
+        policy, value = real(*args, **kwargs)
+        return (policy * float("nan"), value) if calls["n"] == 3 else (policy, value)
+
+    monkeypatch.setattr(reinforce, "reinforce_losses", poisoned)
+    with pytest.raises(TrainingDiverged, match="non-finite policy loss at update 3") as error:
+        train(TrainConfig(episodes=10, checkpoint_every_s=1e9), out=tmp_path / "run")
+    assert "--resume" in str(error.value) and "\n" not in str(error.value)
+    run = RunDir(tmp_path / "run")
+    state = read_checkpoint(run.checkpoints()[-1])
+    assert state["counters"]["episodes"] == 2 and state["metrics_rows"] == 2 == run.metrics_rows()
+    assert all(torch.isfinite(v).all() for v in state["learner"]["policy"].values())
+    monkeypatch.setattr(reinforce, "reinforce_losses", real)
+    resumed = train(TrainConfig(episodes=4, checkpoint_every_s=1e9), resume=run.path)
+    assert resumed.counters["episodes"] == 4

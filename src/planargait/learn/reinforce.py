@@ -24,6 +24,7 @@ import torch
 from stable_baselines3.common.running_mean_std import RunningMeanStd
 from torch import nn
 
+from planargait.errors import TrainingDiverged
 from planargait.learn.config import ReinforceConfig
 
 _ACTIVATIONS = {"tanh": nn.Tanh, "relu": nn.ReLU, "elu": nn.ELU}
@@ -128,6 +129,11 @@ def discounted_returns(rewards: np.ndarray, gamma: float) -> np.ndarray:
     return returns
 
 
+def _require_finite(what: str, tensor: torch.Tensor) -> None:
+    if not torch.isfinite(tensor).all():
+        raise TrainingDiverged(f"non-finite {what}")
+
+
 def reinforce_losses(
     log_probs: torch.Tensor,
     values: torch.Tensor,
@@ -215,19 +221,30 @@ class Reinforce:
         policy_loss, value_loss = reinforce_losses(
             log_probs, values, advantages, returns, lengths, self.config.loss_reduction
         )
-        self._step(self.policy_optimizer, policy_loss, self.policy)
-        self._step(self.value_optimizer, value_loss, self.value)
+        # Nothing non-finite may reach the parameters: check before each step.
+        _require_finite("observations", obs)
+        _require_finite("returns", returns)
+        _require_finite("policy loss", policy_loss)
+        _require_finite("value loss", value_loss)
+        self._step(self.policy_optimizer, policy_loss, self.policy, "policy")
+        self._step(self.value_optimizer, value_loss, self.value, "value")
         self._actor.sync()
         if self.obs_rms is not None:
             self.obs_rms.update(np.concatenate([e.raw_obs for e in episodes]))
         return {"policy_loss": policy_loss.item(), "value_loss": value_loss.item()}
 
-    def _step(self, optimizer: torch.optim.Optimizer, loss: torch.Tensor, module: nn.Module) -> None:
+    def _step(self, optimizer: torch.optim.Optimizer, loss: torch.Tensor, module: nn.Module, name: str) -> None:
         optimizer.zero_grad()
         loss.backward()
+        for parameter in module.parameters():
+            if parameter.grad is not None:
+                _require_finite(f"{name} gradient", parameter.grad)
         if self.config.max_grad_norm > 0:
             nn.utils.clip_grad_norm_(module.parameters(), self.config.max_grad_norm)
         optimizer.step()
+
+    def parameters_finite(self) -> bool:
+        return all(torch.isfinite(p).all() for net in (self.policy, self.value) for p in net.parameters())
 
     # -- state ------------------------------------------------------------------
 

@@ -22,7 +22,7 @@ from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
 from planargait.atomic import atomic_path
-from planargait.errors import InputError
+from planargait.errors import InputError, TrainingDiverged
 from planargait.learn.config import TrainConfig
 from planargait.learn.runs import TERM_NAMES, RunDir
 from planargait.learn.session import TrainingSession
@@ -112,6 +112,7 @@ class _RunCallback(BaseCallback):
         self.episodes = 0
         self.updates = 0
         self.last_row_step = 0
+        self.diverged: str | None = None
 
     def _on_training_start(self) -> None:
         self.term_sums = np.zeros((self.training_env.num_envs, len(TERM_NAMES)))
@@ -119,6 +120,15 @@ class _RunCallback(BaseCallback):
 
     def _on_rollout_end(self) -> None:
         self.updates += 1
+        self.check_finite()
+
+    def check_finite(self) -> None:
+        """Stop at the first NaN or Inf in the logged losses or the parameters."""
+        bad = [k for k, v in self.capture.values.items() if k.startswith("train/") and not math.isfinite(v)]
+        if bad:
+            self.diverged = f"non-finite {bad[0]}"
+        elif not all(torch.isfinite(p).all() for p in self.model.policy.parameters()):
+            self.diverged = "non-finite policy parameters"
 
     def _on_step(self) -> bool:
         infos, dones = self.locals["infos"], self.locals["dones"]
@@ -132,6 +142,8 @@ class _RunCallback(BaseCallback):
                 self.episodes += 1
         if self.num_timesteps - self.last_row_step >= self.session.config.log_every_steps:
             self.write_row()
+        if self.diverged:
+            return False
         if self.session.checkpoint_due():
             self.save()
         return not self.session.stop.requested
@@ -192,6 +204,14 @@ def train_sb3(config: TrainConfig, run: RunDir, checkpoint: dict | None):
             if remaining > 0:
                 model.learn(total_timesteps=remaining, callback=callback, reset_num_timesteps=checkpoint is None,
                             progress_bar=False)
+            callback.check_finite()
+            if callback.diverged:
+                last = run.checkpoints()[-1] if run.checkpoints() else None
+                raise TrainingDiverged(
+                    f"training stopped: {callback.diverged} after {model.num_timesteps} steps; "
+                    f"{f'the last valid checkpoint is {last}' if last else 'no checkpoint was written yet'}; "
+                    f"lower the learning rate (--set {config.algo}.learning_rate=...) and resume with --resume {run.path}"
+                )
             callback.write_row()
         save()
         save_sb3_policy(run, config, model, venv, obs_dim, act_dim)

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from planargait.errors import InputError
+from planargait.errors import InputError, TrainingDiverged
 from planargait.learn.config import TrainConfig
 from planargait.learn.reinforce import Episode, Reinforce
 from planargait.learn.runs import TERM_NAMES, RunDir
@@ -167,12 +167,10 @@ def _train_reinforce(config: TrainConfig, run: RunDir, checkpoint: dict | None, 
                 batch = min(config.envs, config.episodes - counters["episodes"])
                 seeds = [episode_seed(config.seed, counters["episodes"] + k) for k in range(batch)]
                 episodes = collect_episodes(envs[:batch], learner, seeds)
-                losses = learner.update(episodes)
-                if not all(np.isfinite(v) for v in losses.values()):
-                    raise InputError(
-                        f"non-finite loss at update {counters['updates'] + 1} ({losses}); "
-                        f"lower the learning rates (--set reinforce.policy_lr=...) and resume from the last checkpoint"
-                    )
+                try:
+                    losses = learner.update(episodes)
+                except TrainingDiverged as error:
+                    raise _diverged(run, session, state, counters, str(error), learner.parameters_finite()) from None
                 counters["episodes"] += batch
                 counters["updates"] += 1
                 counters["env_steps"] += sum(e.length for e in episodes)
@@ -187,6 +185,19 @@ def _train_reinforce(config: TrainConfig, run: RunDir, checkpoint: dict | None, 
             env.close()
     return TrainResult(run, counters["episodes"] >= config.episodes, session.stop.signal_name, counters,
                        session.checkpoint_s, session.wall_time_s)
+
+
+def _diverged(run: RunDir, session: TrainingSession, state, counters: dict[str, int], what: str,
+              state_is_valid: bool) -> TrainingDiverged:
+    """Write a final checkpoint if the learner is still valid, and say where to resume from."""
+    if state_is_valid:
+        session.save_checkpoint(state(), counters["env_steps"])
+    last = run.checkpoints()[-1] if run.checkpoints() else None
+    where = f"the last valid checkpoint is {last}" if last else "no checkpoint was written yet"
+    return TrainingDiverged(
+        f"training stopped: {what} at update {counters['updates'] + 1} (after {counters['episodes']} episodes); "
+        f"{where}; lower the learning rates (e.g. --set reinforce.policy_lr=...) and resume with --resume {run.path}"
+    )
 
 
 def _row(counters: dict[str, int], episodes: list[Episode], losses: dict[str, float]) -> dict[str, Any]:
