@@ -67,9 +67,7 @@ def recording_from_markers(data: MarkerData, options: MarkerOptions | None = Non
         [np.stack([_marker(data, names[f"{leg}.{p}"]) for p in POINT_NAMES], axis=1) for leg in LEG_NAMES],
         axis=1,
     )  # (T, 2, 5, 3) in file axes
-    sacrum = np.nanmean(
-        np.stack([_marker(data, name) for name in names["sacrum"].split(",")]), axis=0
-    ) if _any_finite(data, names["sacrum"]) else None
+    sacrum = _mean_of_markers(data, names["sacrum"]) if _any_finite(data, names["sacrum"]) else None
     if sacrum is None:
         raise InputError(
             f"{data.source}: sacrum markers {names['sacrum']!r} have no data; "
@@ -125,6 +123,15 @@ def _marker(data: MarkerData, name: str) -> np.ndarray:
             "map it with --marker KEY=NAME"
         )
     return data.markers[name]
+
+
+def _mean_of_markers(data: MarkerData, names: str) -> np.ndarray:
+    """Mean position of several markers per frame, over those present (NaN where none is)."""
+    stack = np.stack([_marker(data, name) for name in names.split(",")])
+    present = np.isfinite(stack)
+    counts = present.sum(axis=0)
+    total = np.where(present, stack, 0.0).sum(axis=0)
+    return np.where(counts > 0, total / np.maximum(counts, 1), np.nan)
 
 
 def _any_finite(data: MarkerData, names: str) -> bool:
