@@ -116,6 +116,7 @@ def run_sweep(spec: SweepSpec, out: str | Path, address: str | None = None, cpus
         raise InputError(f"--resume {out}: no sweep was started there; run it without --resume first")
     if not resume and experiment.exists():
         raise InputError(f"{out} already holds a sweep; continue it with --resume or pick another --out")
+    connect(address, cpus)  # an unreachable cluster fails here, before anything is written
     out.mkdir(parents=True, exist_ok=True)
     _save_spec(out, spec)
     trials = [
@@ -125,7 +126,6 @@ def run_sweep(spec: SweepSpec, out: str | Path, address: str | None = None, cpus
         for t in spec.trials
     ]
     rows: dict[str, dict[str, Any]] = {}
-    connect(address, cpus)
     recorder = _make_callback(out, spec, rows)
     try:
         trainable = tune.with_resources(run_trial, {"cpu": cpus_per_trial})
