@@ -97,3 +97,29 @@ def test_evaluation_is_identical_across_processes(tmp_path):
         data["notes"] = [n.replace(str(tmp_path / name), "") for n in data["notes"]]
         reports.append(data)
     assert reports[0] == reports[1]
+
+
+def test_a_full_disk_while_checkpointing_keeps_the_earlier_checkpoint(tmp_path, monkeypatch):
+    result = train(TrainConfig(episodes=1), out=tmp_path / "run")
+    before = {p.name: p.read_bytes() for p in result.run.checkpoints()}
+
+    def no_space(*args, **kwargs):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(os, "fsync", no_space)
+    with pytest.raises(OSError):
+        result.run.save_checkpoint({"step": 1}, 10**9, keep=3)
+    monkeypatch.undo()
+    after = {p.name: p.read_bytes() for p in result.run.checkpoints()}
+    assert after == before and not list(result.run.checkpoints_path.glob(".*"))
+
+
+def test_tensorboard_continues_after_a_resume(tmp_path):
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    train(TrainConfig(episodes=3), out=tmp_path / "run")
+    train(TrainConfig(episodes=6), resume=tmp_path / "run")
+    events = EventAccumulator(str(tmp_path / "run" / "tb"))
+    events.Reload()
+    steps = [e.step for e in events.Scalars("rollout/episode_length")]
+    assert steps == sorted(set(steps)) and len(steps) >= 2
