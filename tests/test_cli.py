@@ -117,8 +117,18 @@ def test_usage_errors_are_one_line(args, message):
 
 
 def test_demo(tmp_path):
-    result = run("demo", "--out", str(tmp_path / "demo"))
+    from planargait.report.demo import demo_walkers
+
+    result = run("demo", "--out", str(tmp_path / "demo"), "--no-video")
     assert result.returncode == 0, result.stderr
-    for trial in ("walk1", "walk2"):
-        assert {p.name for p in (tmp_path / "demo" / trial).iterdir()} == OUTPUTS
-    assert "CC BY 4.0" in result.stdout
+    walkers = demo_walkers()
+    if walkers:
+        for name in walkers:
+            assert (tmp_path / "demo" / name / "gait.json").is_file()
+            assert (tmp_path / "demo" / name / "figures" / "motion.png").is_file()
+        assert (tmp_path / "demo" / "report" / "report.html").is_file()
+        assert "paper Table 5" in result.stdout and "heel-strike ratio" in result.stdout
+    else:
+        for trial in ("walk1", "walk2"):
+            assert {p.name for p in (tmp_path / "demo" / trial).iterdir()} == OUTPUTS
+    assert {p.name for p in (tmp_path / "demo" / "human-walk1").iterdir()} == OUTPUTS

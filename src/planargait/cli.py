@@ -91,20 +91,59 @@ def analyze(
 @app.command()
 def demo(
     out: Annotated[Path, typer.Option("--out", help="Output folder.")] = Path("demo_out"),
+    video: Annotated[bool, typer.Option(help="Write a video of the proposed walker.")] = True,
 ) -> None:
-    """The main job on an embedded default: analyse the bundled human trials.
+    """The main job on an embedded default: the shipped walkers against the paper and human data.
 
-    Until trained walkers ship with the package, the demo analyses both bundled
-    human walking trials (walk1 over its complete gait cycles, walk2, which
-    holds one stride, over the whole trial) and writes their reports and figures.
+    Evaluates the shipped proposed and comparative walkers (one episode each,
+    every figure, a video of the proposed one), analyses the bundled human trial,
+    writes one report comparing them (demo_out/report/report.html) and prints the
+    side-by-side table with the paper's values. Without shipped walkers it
+    analyses the bundled human trials.
     """
     from planargait.report.analysis import analyze as run_analysis
+    from planargait.report.demo import run_demo
 
-    for name, cycles in (("walk1", "auto"), ("walk2", "whole")):
-        result = run_analysis(f"human:{name}", out / name, cycles=cycles)
-        console.rule(f"human trial {name}")
-        print_report(result.report)
-    console.print(f"wrote the reports and figures to {out}")
+    result = run_demo(out, video=video, progress=lambda text: console.print(f"[dim]{text}[/dim]"))
+    if not result.walkers:
+        for name, cycles in (("walk1", "auto"), ("walk2", "whole")):
+            analysis = run_analysis(f"human:{name}", out / name, cycles=cycles)
+            console.rule(f"human trial {name}")
+            print_report(analysis.report)
+        console.print(f"no walkers are shipped in this install; wrote the human trials' reports to {out}")
+        return
+    print_comparison(result.folders)
+    console.print(f"wrote the evaluations, figures{' and video' if video else ''} and the report to {out} "
+                  f"(open {result.report})")
+
+
+def print_comparison(folders: list[Path]) -> None:
+    """Side-by-side table of the demo's walkers and the human trial, beside the paper's values."""
+    from planargait.report.document import load_view, metric_rows, pca_rows
+
+    views = [load_view(folder) for folder in folders]
+    header, rows = pca_rows(views)
+    short = {"Proposed method (paper Table 5)": "paper Table 5", "Comparative method (paper Table 6)": "paper Table 6",
+             "Human, hard surface (paper Table 1)": "Table 1 hard", "Human, soft surface (paper Table 1)": "Table 1 soft",
+             "Human, bundled trial walk1 (whole trial)": "walk1 whole", "Human, bundled trial walk2 (whole trial)": "walk2 whole"}
+    header = ["", "L PV1", "L PV2", "L PV3", "R PV1", "R PV2", "R PV3", "ΔPV1"]
+    rows = [[short.get(row[0], row[0]), *row[1:]] for row in rows]
+    table = Table(title="Planar covariation (PCA contributions, %)", title_justify="left")
+    for column in header:
+        table.add_column(column, justify="left" if not column else "right")
+    for index, row in enumerate(rows):
+        table.add_row(*row, style=None if index < len(views) else "dim")
+    console.print(table)
+    gait = Table(title="Gait", title_justify="left")
+    gait.add_column("measure")
+    for view in views:
+        gait.add_column(view.label, justify="right")
+    keep = ("heel-strike ratio", "toe-off ratio", "flat-foot ratio", "PV1 asymmetry", "speed", "duty factor",
+            "falls", "cadence", "cost of transport")
+    for label, cells, better in metric_rows(views):
+        if label.startswith(keep):
+            gait.add_row(label, *[f"[bold green]{c}[/bold green]" if better == i else c for i, c in enumerate(cells)])
+    console.print(gait)
 
 
 def _settings_epilog() -> str:

@@ -123,11 +123,14 @@ def _maybe_render(env, step: int, render_steps, render_every: int, frames: dict)
 
 def evaluate(policy_or_run: str | Path, out: str | Path | None = None, episodes: int = 5, seed: int = 0,
              preset: str | None = None, video: bool = False, figures: bool = True,
-             human_loop: bool = False, progress=None) -> Evaluation:
+             human_loop: bool = False, progress=None, video_every: int = 2,
+             video_size: tuple[int, int] = (480, 360)) -> Evaluation:
     """Evaluate a policy (file, run folder or checkpoint) and write the results into ``out``."""
     if episodes < 1:
         raise InputError(f"--episodes must be >= 1, got {episodes}")
-    source = Path(policy_or_run)
+    from planargait.learn.shipped import resolve_policy_source
+
+    source = resolve_policy_source(policy_or_run)
     policy = load_policy(source)
     config = evaluation_config(policy, preset)
     check_observation_size(policy, config)
@@ -163,14 +166,17 @@ def evaluate(policy_or_run: str | Path, out: str | Path | None = None, episodes:
             from planargait.report.evaluation_figures import write_evaluation_figures
 
             write_evaluation_figures(evaluation, staging, source_run=_run_of(source), video=video,
-                                     figures=figures, human_loop=human_loop)
+                                     figures=figures, human_loop=human_loop, video_every=video_every,
+                                     video_size=video_size)
     return evaluation
 
 
 def default_out(source: Path) -> Path:
-    if source.is_dir():
+    from planargait.learn.shipped import shipped_root
+
+    if source.is_dir() and source.parent != shipped_root():
         return source / "evaluation"
-    return Path.cwd() / f"{source.stem}_evaluation"
+    return Path.cwd() / f"{source.name if source.is_dir() else source.stem}_evaluation"
 
 
 def _run_of(source: Path) -> Path | None:

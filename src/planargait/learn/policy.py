@@ -67,8 +67,11 @@ class LoadedPolicy:
 
 
 def load_policy(path: str | Path) -> LoadedPolicy:
-    """A policy from a ``policy.pt``, a checkpoint, or a run folder (its policy or newest checkpoint)."""
-    path = Path(path)
+    """A policy from a ``policy.pt``, a checkpoint, a run folder (its policy or newest
+    checkpoint), or the name of a shipped walker (``"proposed-ppo"``)."""
+    from planargait.learn.shipped import resolve_policy_source
+
+    path = resolve_policy_source(path)
     if path.is_dir():
         run = RunDir(path)
         if run.policy_path.is_file():

@@ -44,7 +44,8 @@ def motion_steps(heel_strike: np.ndarray, touchdown: np.ndarray | None, steps: i
 
 
 def write_evaluation_figures(evaluation: Evaluation, folder: Path, source_run: Path | None, video: bool,
-                             figures: bool = True, human_loop: bool = False) -> list[Path]:
+                             figures: bool = True, human_loop: bool = False, video_every: int = VIDEO_EVERY,
+                             video_size: tuple[int, int] = (480, 360)) -> list[Path]:
     from planargait.report.analysis import human_reference
 
     out = folder / "figures"
@@ -81,20 +82,22 @@ def write_evaluation_figures(evaluation: Evaluation, folder: Path, source_run: P
     if video:
         from planargait.report.video import write_videos
 
-        frames = _frames(evaluation, arrays, episode.seed, list(range(0, episode.steps + 1, VIDEO_EVERY)))
+        frames = _frames(evaluation, arrays, episode.seed, list(range(0, episode.steps + 1, video_every)), video_size)
         ordered = [frames[s] for s in sorted(frames)]
         control_dt = float(evaluation.config.env.get("control_dt", 0.0165))
-        written += write_videos(ordered, folder / "video", fps=1.0 / (control_dt * VIDEO_EVERY))
+        written += write_videos(ordered, folder / "video", fps=1.0 / (control_dt * video_every))
     return written
 
 
-def _frames(evaluation: Evaluation, arrays: dict, seed: int, steps: list[int]) -> dict[int, np.ndarray]:
+def _frames(evaluation: Evaluation, arrays: dict, seed: int, steps: list[int],
+            size: tuple[int, int] = (480, 360)) -> dict[int, np.ndarray]:
     """Images of recorded steps: from the stored states, or by replaying the episode (older files)."""
     from planargait.evaluate.rollout import render_states, run_episode
 
     if "qpos" in arrays and "qvel" in arrays:
-        return render_states(evaluation.config, arrays["qpos"], arrays["qvel"], steps)
-    frames = run_episode(evaluation.policy, evaluation.config, seed, render_steps=set(steps))["frames"]
+        return render_states(evaluation.config, arrays["qpos"], arrays["qvel"], steps, *size)
+    frames = run_episode(evaluation.policy, evaluation.config, seed, render_steps=set(steps),
+                         width=size[0], height=size[1])["frames"]
     _check_replay(frames, steps)
     return frames
 

@@ -1,0 +1,58 @@
+"""``planargait demo``: the shipped walkers evaluated, compared with the paper and human data, in a minute.
+
+With shipped walkers (``planargait/data/policies``): each ``proposed-*`` and
+``comparative-*`` walker (PPO preferred) is evaluated for one episode with every
+figure (and a video of the proposed one), the bundled human trial is analysed,
+and one report compares them. Without shipped walkers: the human trials only.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from planargait.learn.shipped import shipped_names
+
+PREFERENCE = ("ppo", "sac", "reinforce")
+
+
+@dataclass
+class DemoResult:
+    out: Path
+    walkers: list[str]
+    folders: list[Path]
+    report: Path | None
+
+
+def demo_walkers() -> list[str]:
+    """One shipped walker per method, the proposed first: PPO if shipped, else SAC, else REINFORCE."""
+    names = shipped_names()
+    chosen = []
+    for method in ("proposed", "comparative"):
+        for algo in PREFERENCE:
+            if f"{method}-{algo}" in names:
+                chosen.append(f"{method}-{algo}")
+                break
+    return chosen
+
+
+def run_demo(out: Path, video: bool = True, progress=print) -> DemoResult:
+    from planargait.evaluate import evaluate
+    from planargait.report.analysis import analyze
+    from planargait.report.document import write_report
+
+    walkers = demo_walkers()
+    folders = []
+    for name in walkers:
+        progress(f"evaluating the shipped walker {name} ...")
+        evaluate(name, out=out / name, episodes=1, seed=0, figures=True,
+                 video=video and name.startswith("proposed"), video_every=4, video_size=(320, 240))
+        folders.append(out / name)
+    progress("analysing the bundled human trial walk1 ...")
+    analyze("human:walk1", out / "human-walk1")
+    folders.append(out / "human-walk1")
+    report = None
+    if walkers:
+        write_report(folders, out / "report")
+        report = out / "report" / "report.html"
+    return DemoResult(out, walkers, folders, report)
