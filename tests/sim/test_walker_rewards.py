@@ -144,3 +144,33 @@ def test_weights_by_name():
     assert resolve_reward("planar_deg").planar_unit == "deg"
     assert resolve_reward("proposed", planar_unit="deg").planar_unit == "deg"
     assert set(resolve_reward("comparative").weights) == set(TERM_NAMES)
+
+
+def test_target_speed_turns_progress_into_a_tent():
+    import numpy as np
+    import pytest
+
+    from planargait.errors import InputError
+    from planargait.sim.walker import WalkerEnv
+
+    plain = WalkerEnv()
+    capped = WalkerEnv(target_speed_mps=0.5)
+    try:
+        for env in (plain, capped):
+            env.reset(seed=3)
+        rewards = {"plain": [], "capped": []}
+        for _ in range(40):
+            action = np.zeros(6)
+            _, _, _, _, a = plain.step(action)
+            _, _, _, _, b = capped.step(action)
+            rewards["plain"].append(a["reward_progress"])
+            rewards["capped"].append(b["reward_progress"])
+        cap = 121.2 * 0.5 * plain.dt
+        for p, c in zip(rewards["plain"], rewards["capped"]):
+            assert c == pytest.approx(min(p, 2 * cap - p))
+        assert max(rewards["capped"]) <= cap + 1e-9
+    finally:
+        plain.close()
+        capped.close()
+    with pytest.raises(InputError, match="target_speed_mps"):
+        WalkerEnv(target_speed_mps=-1.0)

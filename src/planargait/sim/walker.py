@@ -92,6 +92,7 @@ class WalkerEnv(gym.Env):
     |-------------|---------------------------------------------------------------------|------------------|
     | alive       | +w if torso z > ``healthy_z`` and abs(pitch) < ``healthy_pitch``, else -w | 1.0        |
     | progress    | w x (p_{t-1} - p_t), p = distance body -> walk target (Gymperium's  | 121.2 (= 2/dt)   |
+    |             | with ``target_speed_mps``: w x min(d, 2 v dt - d), d = p_{t-1} - p_t |                  |
     |             | body position: mean x, y of the links, torso z)                     |                  |
     | joint       | -w x number of joints with abs(scaled position) > 0.99              | 0.1              |
     | planar      | per leg, at its heel strike (debounced, SPEC 2.2): fit gamma =      | 3.0 (k_planar)   |
@@ -178,6 +179,7 @@ class WalkerEnv(gym.Env):
         healthy_pitch: float = 1.0,
         terminate_when_unhealthy: bool = True,
         walk_target: Sequence[float] = (1000.0, 0.0),
+        target_speed_mps: float | None = None,
         joint_limit_threshold: float = 0.99,
         observation_clip: float = 5.0,
         solver_iterations: int = 5,
@@ -211,6 +213,10 @@ class WalkerEnv(gym.Env):
             healthy_z, healthy_pitch: the alive test (m, rad).
             terminate_when_unhealthy: end the episode when alive is -1.
             walk_target: (x, y) of the walk target, m.
+            target_speed_mps: None (the paper: progress pays for any speed), or a
+                walking speed: progress then pays up to this speed and loses as
+                much above it (a tent peaking at the target), so a walker is not
+                rewarded for running.
             joint_limit_threshold: scaled position counted as at the limit.
             observation_clip: observation bound.
             solver_iterations, contact_erp: PyBullet solver settings (Gymperium's).
@@ -256,6 +262,9 @@ class WalkerEnv(gym.Env):
         self.healthy_pitch = float(healthy_pitch)
         self.terminate_when_unhealthy = bool(terminate_when_unhealthy)
         self.walk_target = tuple(float(v) for v in walk_target)
+        if target_speed_mps is not None and not (math.isfinite(target_speed_mps) and target_speed_mps > 0):
+            raise InputError(f"target_speed_mps must be a positive number of m/s or None, got {target_speed_mps!r}")
+        self.target_speed_mps = None if target_speed_mps is None else float(target_speed_mps)
         self.joint_limit_threshold = float(joint_limit_threshold)
         self.observation_clip = float(observation_clip)
         self.solver_iterations = int(solver_iterations)
@@ -705,7 +714,11 @@ class WalkerEnv(gym.Env):
         pitch = sense["rpy"][1]
         healthy = tz > self.healthy_z and abs(pitch) < self.healthy_pitch
         terms["reward_alive"] = w["alive"] if healthy else -w["alive"]
-        terms["reward_progress"] = w["progress"] * (self._potential - dist)
+        advance = self._potential - dist
+        if self.target_speed_mps is not None:
+            cap = self.target_speed_mps * self.dt
+            advance = min(advance, 2.0 * cap - advance)
+        terms["reward_progress"] = w["progress"] * advance
         self._potential = dist
         terms["reward_joint"] = -w["joint"] * n_joint
         if w["electricity"] != 0.0 or w["torque"] != 0.0:
