@@ -148,15 +148,19 @@ def config_from_dict(data: dict[str, Any], base: TrainConfig | None = None, sour
     return config.validate()
 
 
-def load_config_file(path: str | Path, base: TrainConfig | None = None) -> TrainConfig:
+def read_toml_file(path: str | Path, kind: str = "config", hint: str = "") -> dict[str, Any]:
+    """The tables of a TOML file; a missing or malformed file is a one-line :class:`InputError`."""
     path = Path(path)
     if not path.is_file():
-        raise InputError(f"{path}: no such config file; check the path")
+        raise InputError(f"{path}: no such {kind} file; check the path{hint}")
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
+        return tomllib.loads(path.read_text(encoding="utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as error:
         raise InputError(f"{path}: not valid TOML ({error}); fix the syntax") from None
-    return config_from_dict(data, base, source=str(path))
+
+
+def load_config_file(path: str | Path, base: TrainConfig | None = None) -> TrainConfig:
+    return config_from_dict(read_toml_file(path), base, source=str(path))
 
 
 def apply_overrides(config: TrainConfig, items: list[str]) -> TrainConfig:

@@ -26,7 +26,6 @@ from __future__ import annotations
 import copy
 import itertools
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -34,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from planargait.errors import InputError, unknown_name
-from planargait.learn.config import TrainConfig, apply_overrides, config_from_dict
+from planargait.learn.config import TrainConfig, apply_overrides, config_from_dict, read_toml_file
 
 TOP_KEYS = ("name", "base", "grid", "random", "evaluate", "smoke")
 DISTRIBUTIONS = ("uniform", "loguniform", "choice", "randint")
@@ -61,13 +60,7 @@ class SweepSpec:
 
 
 def load_sweep(path: str | Path, smoke: bool = False) -> SweepSpec:
-    path = Path(path)
-    if not path.is_file():
-        raise InputError(f"{path}: no such sweep file; check the path (shipped: sweeps/paper.toml, sweeps/ablation.toml)")
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as error:
-        raise InputError(f"{path}: not valid TOML ({error}); fix the syntax") from None
+    data = read_toml_file(path, "sweep", " (shipped: sweeps/paper.toml, sweeps/ablation.toml)")
     return parse_sweep(data, source=str(path), smoke=smoke)
 
 
