@@ -218,3 +218,16 @@ def test_non_finite_loss_stops_with_a_valid_checkpoint(tmp_path, monkeypatch):
     monkeypatch.setattr(reinforce, "reinforce_losses", real)
     resumed = train(TrainConfig(episodes=4, checkpoint_every_s=1e9), resume=run.path)
     assert resumed.counters["episodes"] == 4
+
+
+def test_ppo_divergence_stops_with_a_clear_error(tmp_path):
+    from planargait.errors import TrainingDiverged
+
+    config = apply_overrides(TrainConfig(algo="ppo", steps=2048, envs=2),
+                             TINY_SB3 + ["ppo.learning_rate=1e6", "ppo.max_grad_norm=1e9"])
+    with pytest.raises(TrainingDiverged, match="non-finite") as error:
+        train(config, out=tmp_path / "run")
+    assert "--resume" in str(error.value)
+    for checkpoint in RunDir(tmp_path / "run").checkpoints():
+        state = read_checkpoint(checkpoint)
+        assert state["counters"]["env_steps"] >= 0  # whatever was written is readable

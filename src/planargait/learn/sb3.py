@@ -202,8 +202,16 @@ def train_sb3(config: TrainConfig, run: RunDir, checkpoint: dict | None):
         with session.stop.installed():
             remaining = config.steps - done
             if remaining > 0:
-                model.learn(total_timesteps=remaining, callback=callback, reset_num_timesteps=checkpoint is None,
-                            progress_bar=False)
+                try:
+                    model.learn(total_timesteps=remaining, callback=callback, reset_num_timesteps=checkpoint is None,
+                                progress_bar=False)
+                except ValueError as error:
+                    # SB3 meets NaN/Inf (parameters, or a std that overflowed) inside its
+                    # update, where torch.distributions validates its arguments.
+                    finite = all(torch.isfinite(p).all() for p in model.policy.parameters())
+                    if finite and "invalid values" not in str(error):
+                        raise
+                    callback.diverged = "non-finite action distribution (parameters or std) during an update"
             callback.check_finite()
             if callback.diverged:
                 last = run.checkpoints()[-1] if run.checkpoints() else None
