@@ -183,7 +183,7 @@ METRICS: list[Metric] = [
     ("cycles, right", _leg("cycles", "right"), 1, None, 0.0),
     ("speed (m/s)", lambda g: g.get("speed_mps"), 2, 1.3, 0.1),
     ("distance (m)", lambda g: g.get("distance_m"), 2, None, 0.0),
-    ("steps per episode", lambda g: g.get("steps"), 0, "high", 50.0),
+    ("steps per episode", lambda g: g.get("steps"), 0, None, 0.0),
     ("falls", lambda g: g.get("falls", int(bool(g.get("fell"))) if g.get("fell") is not None else None), 0, "low", 0.5),
     ("cadence (steps/min)", lambda g: g.get("cadence_spm"), 1, 110.0, 10.0),
     ("step length (m)", lambda g: g.get("step_length_m"), 3, None, 0.0),
