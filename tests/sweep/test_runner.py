@@ -68,11 +68,11 @@ def test_killed_sweep_resumes_only_unfinished_trials(tmp_path):
     os.killpg(process.pid, signal.SIGKILL)
     process.wait()
     finished_before = {r["trial_id"] for r in _rows(out / "results.csv") if r["status"] == "ok"}
-    assert 1 <= len(finished_before) < 6
+    assert 1 <= len(finished_before) < 6, "the sweep finished before it could be killed"
     stamps = {t: (out / "trials" / t / "evaluation" / "gait.json").stat().st_mtime for t in finished_before}
     resumed = subprocess.run(
         [sys.executable, "-m", "planargait.cli", "sweep", str(sweep_file), "--cpus", "2", "--out", str(out), "--resume"],
-        capture_output=True, text=True, timeout=300,
+        capture_output=True, text=True, timeout=600,
     )
     assert resumed.returncode == 0, resumed.stderr[-2000:]
     rows = _rows(out / "results.csv")

@@ -81,8 +81,10 @@ def connect(address: str | None, cpus: int | None):
     """Start local Ray, or connect to the cluster at ``address`` (``auto`` or ``ray://HOST:PORT``)."""
     ray, _ = require_ray()
     if address is None:
+        # Ray runs its workers at nice 15 by default: any other load on the machine
+        # (a training run, a test suite) would then starve the sweep's trials.
         ray.init(num_cpus=cpus or os.cpu_count(), include_dashboard=False, log_to_driver=False,
-                 configure_logging=False, ignore_reinit_error=True)
+                 configure_logging=False, ignore_reinit_error=True, _system_config={"worker_niceness": 0})
         return ray
     if address != "auto":
         _check_reachable(address)
