@@ -24,6 +24,7 @@ from planargait.sweep.spec import SweepSpec
 
 TUNE_NAME = "tune"
 SPEC_FILE = "sweep.json"
+TRIAL_RESULT = "trial_result.json"
 RAY_INSTALL_HINT = "Ray is not installed; install it with: pip install 'planargait[ray]'"
 
 
@@ -60,6 +61,11 @@ def run_trial(tune_config: dict[str, Any]) -> dict[str, Any]:
     if trial.get("fail"):
         raise RuntimeError(f"trial {trial['id']} was told to fail (test hook)")
     run_dir = Path(trial["run_dir"])
+    done = run_dir / TRIAL_RESULT
+    if done.is_file():
+        # Finished before the sweep was killed (Tune's own state may lag behind):
+        # report the stored result instead of training again.
+        return json.loads(done.read_text())
     resume = run_dir / "config.toml"
     if resume.is_file() and any((run_dir / "checkpoints").glob("ckpt_*.pt")):
         result = train(config, resume=run_dir)
@@ -74,6 +80,9 @@ def run_trial(tune_config: dict[str, Any]) -> dict[str, Any]:
     metrics = flatten_gait(evaluation.summary)
     metrics.update(status="ok", trial_id=trial["id"], run_dir=str(run_dir), error="",
                    train_env_steps=result.counters["env_steps"])
+    from planargait.atomic import atomic_write_text
+
+    atomic_write_text(done, json.dumps(metrics, allow_nan=True) + "\n")
     return metrics
 
 
