@@ -1,0 +1,78 @@
+"""The RESULTS.md table: per method and learner, mean ± sd across seeds, beside the paper and human values.
+
+Usage: .venv/bin/python scripts/results_table.py RUN [RUN ...]   (each evaluated: RUN/evaluation/gait.json)
+
+Runs are grouped by (preset, algo) from their config.toml; each group's seeds are
+aggregated with planargait.evaluate.aggregate (means, spread = sd across seeds).
+Prints Markdown.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from collections import defaultdict
+from pathlib import Path
+
+from planargait.evaluate import aggregate
+from planargait.gait.reference import PAPER_PV, human_reference_pv
+from planargait.learn.config import load_config_file
+
+ROWS = [
+    ("PV1 / PV2 / PV3 left (%)", lambda g: g["legs"]["left"]["pv"], lambda s: s["legs"]["left"]["pv"]),
+    ("PV1 / PV2 / PV3 right (%)", lambda g: g["legs"]["right"]["pv"], lambda s: s["legs"]["right"]["pv"]),
+    ("PV1 asymmetry (left − right)", lambda g: g["symmetry"]["pv1_diff"], lambda s: s["symmetry"]["pv1_diff"]),
+    ("heel-strike ratio L / R", lambda g: [g["legs"][k]["heel_strike_ratio"] for k in ("left", "right")],
+     lambda s: [s["legs"][k]["heel_strike_ratio"] for k in ("left", "right")]),
+    ("toe-off ratio L / R", lambda g: [g["legs"][k]["toe_off_ratio"] for k in ("left", "right")],
+     lambda s: [s["legs"][k]["toe_off_ratio"] for k in ("left", "right")]),
+    ("flat-foot ratio L / R", lambda g: [g["legs"][k]["flat_foot_ratio"] for k in ("left", "right")],
+     lambda s: [s["legs"][k]["flat_foot_ratio"] for k in ("left", "right")]),
+    ("speed (m/s)", lambda g: g["speed_mps"], lambda s: s["speed_mps"]),
+    ("distance (m)", lambda g: g["distance_m"], lambda s: s["distance_m"]),
+    ("duty factor", lambda g: g["duty_factor"], lambda s: s["duty_factor"]),
+    ("falls (of the episodes)", lambda g: g["falls"], lambda s: s["falls"]),
+    ("cost of transport", lambda g: g["cost_of_transport"], lambda s: s["cost_of_transport"]),
+]
+
+
+def _fmt(mean, spread) -> str:
+    if isinstance(mean, list):
+        return " / ".join(_fmt(m, s) for m, s in zip(mean, spread or [None] * len(mean)))
+    if mean is None:
+        return "n/a"
+    return f"{mean:.2f}" + (f" ± {spread:.2f}" if spread else "")
+
+
+def main(paths: list[str]) -> None:
+    groups: dict[str, list[dict]] = defaultdict(list)
+    for path in map(Path, paths):
+        if not (path / "evaluation" / "gait.json").is_file():
+            sys.exit(f"{path}: not evaluated yet; run: planargait evaluate {path} --episodes 5 --seed 0")
+        config = load_config_file(path / "config.toml")
+        groups[f"{config.preset} ({config.algo})"].append(json.loads((path / "evaluation" / "gait.json").read_text()))
+    columns = sorted(groups)
+    print("| measure | " + " | ".join(f"{c}, {len(groups[c])} seeds" for c in columns) + " |")
+    print("|---|" + "---|" * len(columns))
+    for label, get, get_spread in ROWS:
+        cells = []
+        for column in columns:
+            summary = aggregate(groups[column], source=column)
+            try:
+                cells.append(_fmt(get(summary), get_spread(summary["spread"])))
+            except (KeyError, TypeError):
+                cells.append("n/a")
+        print(f"| {label} | " + " | ".join(cells) + " |")
+    print()
+    for key in ("proposed", "comparative", "human_hard", "human_soft"):
+        pv = PAPER_PV[key]
+        print(f"- paper {key}: left {pv['left']}, right {pv['right']}")
+    for name in ("walk1", "walk2"):
+        print(f"- bundled {name} (whole trial): " + ", ".join(
+            f"{leg} {tuple(round(v, 1) for v in values)}" for leg, values in human_reference_pv(name).items()))
+
+
+if __name__ == "__main__":
+    if len(sys.argv) < 2:
+        sys.exit(__doc__)
+    main(sys.argv[1:])
