@@ -70,7 +70,7 @@ def check_observation_size(policy: LoadedPolicy, config: TrainConfig) -> None:
 
 
 def run_episode(policy: LoadedPolicy, config: TrainConfig, seed: int, path: Path | None = None,
-                render_steps: set[int] | None = None, render_every: int = 0,
+                render_steps: set[int] | None = None,
                 width: int = 480, height: int = 360) -> dict[str, Any]:
     """One deterministic episode; optionally records it and renders chosen steps.
 
@@ -79,7 +79,7 @@ def run_episode(policy: LoadedPolicy, config: TrainConfig, seed: int, path: Path
     """
     from planargait.sim import TrajectoryRecorder
 
-    render = bool(render_steps) or render_every > 0
+    render = bool(render_steps)
     env = make_env(config, render_mode="rgb_array" if render else None, width=width, height=height)
     if path is not None:
         env = TrajectoryRecorder(env, path)
@@ -89,12 +89,12 @@ def run_episode(policy: LoadedPolicy, config: TrainConfig, seed: int, path: Path
     terminated = False
     try:
         obs, _ = env.reset(seed=seed)
-        _maybe_render(env, 0, render_steps, render_every, frames)
+        _maybe_render(env, 0, render_steps, frames)
         while True:
             obs, reward, terminated, truncated, _ = env.step(policy.act(obs, deterministic=True))
             steps += 1
             total += float(reward)
-            _maybe_render(env, steps, render_steps, render_every, frames)
+            _maybe_render(env, steps, render_steps, frames)
             if terminated or truncated:
                 break
     finally:
@@ -116,8 +116,8 @@ def render_states(config: TrainConfig, qpos: np.ndarray, qvel: np.ndarray, steps
     return frames
 
 
-def _maybe_render(env, step: int, render_steps, render_every: int, frames: dict) -> None:
-    if (render_steps and step in render_steps) or (render_every and step % render_every == 0):
+def _maybe_render(env, step: int, render_steps, frames: dict) -> None:
+    if render_steps and step in render_steps:
         frames[step] = env.render()
 
 

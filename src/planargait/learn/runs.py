@@ -54,6 +54,9 @@ class RunDir:
         self.policy_path = self.path / "policy.pt"
         self._metrics_handle = None
         self._metrics_writer = None
+        # Rows this instance has written or cut to; None: not writing, read the file
+        # (another process may be appending to it).
+        self._row_count: int | None = None
 
     def is_run(self) -> bool:
         return self.config_path.is_file()
@@ -65,6 +68,7 @@ class RunDir:
         self.checkpoints_path.mkdir(parents=True, exist_ok=True)
         atomic_write_text(self.config_path, config.to_toml())
         atomic_write_text(self.metrics_path, ",".join(METRIC_COLUMNS) + "\n")
+        self._row_count = 0
 
     def load_config(self) -> TrainConfig:
         if not self.is_run():
@@ -84,6 +88,7 @@ class RunDir:
             self._metrics_writer = csv.writer(self._metrics_handle, lineterminator="\n")
         self._metrics_writer.writerow([_cell(row.get(c)) for c in METRIC_COLUMNS])
         self._metrics_handle.flush()
+        self._row_count = (self._count_file_rows() if self._row_count is None else self._row_count) + 1
 
     def sync_metrics(self) -> None:
         if self._metrics_handle is not None:
@@ -95,6 +100,10 @@ class RunDir:
             self._metrics_handle = None
 
     def metrics_rows(self) -> int:
+        """Rows in metrics.csv (kept count while this instance writes, else read from the file)."""
+        return self._count_file_rows() if self._row_count is None else self._row_count
+
+    def _count_file_rows(self) -> int:
         if not self.metrics_path.exists():
             return 0
         with open(self.metrics_path, newline="") as handle:
@@ -107,6 +116,7 @@ class RunDir:
         header = ",".join(METRIC_COLUMNS) + "\n"
         kept = [line for line in lines[1 : rows + 1] if line.endswith("\n")]
         atomic_write_text(self.metrics_path, header + "".join(kept))
+        self._row_count = len(kept)
 
     # -- checkpoints -----------------------------------------------------------
 
