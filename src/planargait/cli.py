@@ -156,7 +156,7 @@ def _settings_epilog() -> str:
 
 @app.command(epilog=_settings_epilog())
 def train(
-    preset: Annotated[str | None, typer.Option(help="Reward preset: proposed, comparative, planar_deg, heel_bonus, pv3.")] = None,
+    preset: Annotated[str | None, typer.Option(help="Reward preset: proposed, comparative, planar_deg, heel_bonus, pv3, humanlike.")] = None,
     algo: Annotated[str | None, typer.Option(help="Learner: reinforce (the paper), ppo, sac.")] = None,
     episodes: Annotated[int | None, typer.Option(help="REINFORCE budget in episodes.")] = None,
     steps: Annotated[int | None, typer.Option(help="PPO/SAC budget in environment steps.")] = None,

@@ -52,3 +52,18 @@ def test_existing_run_is_refused_and_untouched(tmp_path):
     assert run.config_path.read_text() == before
     with pytest.raises(InputError, match="not a run folder"):
         RunDir(tmp_path / "nothing").load_config()
+
+
+def test_a_run_from_an_older_version_keeps_its_metrics_columns(tmp_path):
+    run = RunDir(tmp_path / "old")
+    run.create(TrainConfig())
+    old_columns = [c for c in METRIC_COLUMNS if c != "reward_support"]
+    run.metrics_path.write_text(",".join(old_columns) + "\n" + ",".join("1" * len(old_columns)) + "\n")
+    resumed = RunDir(tmp_path / "old")
+    resumed.truncate_metrics(1)
+    resumed.append_metrics({"env_steps": 2, "reward_support": 5.0})
+    resumed.close()
+    lines = run.metrics_path.read_text().splitlines()
+    assert lines[0] == ",".join(old_columns) and len(lines) == 3
+    assert all(len(line.split(",")) == len(old_columns) for line in lines)
+    assert lines[2].split(",")[0] == "2"

@@ -95,7 +95,7 @@ class SACConfig:
 class TrainConfig:
     """Everything one training run needs; ``config.toml`` of a run holds it."""
 
-    preset: str = _f("proposed", "reward preset: proposed, comparative, planar_deg, heel_bonus, pv3")
+    preset: str = _f("proposed", "reward preset: proposed, comparative, planar_deg, heel_bonus, pv3, humanlike")
     algo: str = _f("reinforce", "learner: reinforce (the paper), ppo or sac (Stable-Baselines3)")
     seed: int = _f(0, "seed of networks, action noise and environment resets")
     episodes: int = _f(200, "reinforce budget in episodes (paper: 500000, see --paper-budget)")

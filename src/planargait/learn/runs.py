@@ -33,9 +33,9 @@ import torch
 from planargait.atomic import atomic_path, atomic_write_text
 from planargait.errors import InputError
 from planargait.learn.config import TrainConfig, load_config_file
+from planargait.sim.rewards import TERM_NAMES
 
 CHECKPOINT_MAGIC = b"PLANARGAIT-CKPT-1\n"
-TERM_NAMES = ("alive", "progress", "joint", "planar", "electricity", "torque", "heel_bonus", "pv3")
 METRIC_COLUMNS = (
     "env_steps", "episodes", "updates", "return", "episode_length", "policy_loss", "value_loss",
     *(f"reward_{term}" for term in TERM_NAMES), "wall_time_s",
@@ -57,6 +57,7 @@ class RunDir:
         # Rows this instance has written or cut to; None: not writing, read the file
         # (another process may be appending to it).
         self._row_count: int | None = None
+        self._file_columns: tuple[str, ...] | None = None
 
     def is_run(self) -> bool:
         return self.config_path.is_file()
@@ -86,9 +87,19 @@ class RunDir:
         if self._metrics_handle is None:
             self._metrics_handle = open(self.metrics_path, "a", newline="")
             self._metrics_writer = csv.writer(self._metrics_handle, lineterminator="\n")
-        self._metrics_writer.writerow([_cell(row.get(c)) for c in METRIC_COLUMNS])
+        self._metrics_writer.writerow([_cell(row.get(c)) for c in self._columns()])
         self._metrics_handle.flush()
         self._row_count = (self._count_file_rows() if self._row_count is None else self._row_count) + 1
+
+    def _columns(self) -> tuple[str, ...]:
+        """The file's own header (a run begun by an older version keeps its columns)."""
+        if self._file_columns is None:
+            header = ""
+            if self.metrics_path.exists():
+                with open(self.metrics_path, newline="") as handle:
+                    header = handle.readline().strip()
+            self._file_columns = tuple(header.split(",")) if header else METRIC_COLUMNS
+        return self._file_columns
 
     def sync_metrics(self) -> None:
         if self._metrics_handle is not None:
@@ -113,7 +124,7 @@ class RunDir:
         """Keep the header and the first ``rows`` complete rows (drops a torn last line)."""
         self.close()
         lines = self.metrics_path.read_text().splitlines(keepends=True) if self.metrics_path.exists() else []
-        header = ",".join(METRIC_COLUMNS) + "\n"
+        header = lines[0] if lines and lines[0].endswith("\n") else ",".join(METRIC_COLUMNS) + "\n"
         kept = [line for line in lines[1 : rows + 1] if line.endswith("\n")]
         atomic_write_text(self.metrics_path, header + "".join(kept))
         self._row_count = len(kept)

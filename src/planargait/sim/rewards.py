@@ -16,7 +16,17 @@ electricity   -w x mean_i |a_i x 0.1 w_i| (a clipped action, w joint speed)     
 torque        -w x mean_i a_i^2                                                  0.1
 heel_bonus    +w at each heel strike (no planarity: the ablation's control)      3.0
 pv3           per leg, per completed cycle: w x (1 - PV3 / 100) (PCA)            3.0
+foot_strike   at each touchdown: +w if a heel strike, -w otherwise               10.0
+toe_off       at each liftoff: +w if from the toes, -w otherwise                 5.0
+step_rhythm   at each touchdown after one of the other leg: +w x min(T, T')      10.0
+              / max(T, T') (T, T' = this and the previous step time); -w when
+              the same leg touches down twice in a row
+support       w x (feet on the ground - 1): -w in flight, +w in double support   1.0
 ============  =================================================================  ===========
+
+The last four are not the paper's: they shape the gait events themselves
+(``humanlike`` switches them on beside the planar term) so that a walker can be
+asked for heel strike, toe off, even steps and double support directly.
 
 ============  ===========================================  ===========
 preset        terms                                        eps unit
@@ -26,6 +36,8 @@ comparative   alive, progress, joint, electricity, torque  (none)
 planar_deg    alive, progress, joint, planar               deg
 heel_bonus    alive, progress, joint, heel_bonus           (none)
 pv3           alive, progress, joint, pv3                  (none)
+humanlike     alive, progress, joint, planar, foot_strike, rad
+              toe_off, step_rhythm, support
 ============  ===========================================  ===========
 """
 
@@ -38,7 +50,10 @@ from dataclasses import dataclass, field
 from planargait.errors import InputError, unknown_name
 from planargait.gait.plane import ANGLE_UNITS
 
-TERM_NAMES = ("alive", "progress", "joint", "planar", "electricity", "torque", "heel_bonus", "pv3")
+TERM_NAMES = (
+    "alive", "progress", "joint", "planar", "electricity", "torque", "heel_bonus", "pv3",
+    "foot_strike", "toe_off", "step_rhythm", "support",
+)
 DEFAULT_WEIGHTS = {
     "alive": 1.0,
     "progress": 121.2,
@@ -48,6 +63,10 @@ DEFAULT_WEIGHTS = {
     "torque": 0.1,
     "heel_bonus": 3.0,
     "pv3": 3.0,
+    "foot_strike": 10.0,
+    "toe_off": 5.0,
+    "step_rhythm": 10.0,
+    "support": 1.0,
 }
 _BASE = ("alive", "progress", "joint")
 PRESET_TERMS: dict[str, tuple[tuple[str, ...], str]] = {
@@ -56,13 +75,14 @@ PRESET_TERMS: dict[str, tuple[tuple[str, ...], str]] = {
     "planar_deg": (_BASE + ("planar",), "deg"),
     "heel_bonus": (_BASE + ("heel_bonus",), "rad"),
     "pv3": (_BASE + ("pv3",), "rad"),
+    "humanlike": (_BASE + ("planar", "foot_strike", "toe_off", "step_rhythm", "support"), "rad"),
 }
 PRESETS = tuple(PRESET_TERMS)
 
 
 @dataclass(frozen=True)
 class RewardConfig:
-    """Resolved reward: ``weights`` of all eight terms (0 = off) and the eps unit."""
+    """Resolved reward: ``weights`` of all the terms (0 = off) and the eps unit."""
 
     preset: str
     weights: dict[str, float] = field(default_factory=dict)

@@ -85,7 +85,8 @@ class WalkerEnv(gym.Env):
     ``info["reward_<name>"]`` (0.0 when off). Presets (``reward=``): ``proposed``
     (alive, progress, joint, planar in rad), ``comparative`` (the stock Walker2D
     reward: alive, progress, joint, electricity, torque), and the ablations
-    ``planar_deg`` (eps in deg), ``heel_bonus`` and ``pv3``. Override any weight
+    ``planar_deg`` (eps in deg), ``heel_bonus`` and ``pv3``, and ``humanlike``
+    (below). Override any weight
     by name with ``reward_weights={"planar": 5.0}``.
 
     | Term        | Per control step                                                    | Default weight w |
@@ -104,6 +105,15 @@ class WalkerEnv(gym.Env):
     | heel_bonus  | +w per heel strike (planarity not looked at)                        | 3.0              |
     | pv3         | per leg, per complete cycle (heel strike to heel strike):           | 3.0              |
     |             | w x (1 - PV3/100), PV3 from PCA of the cycle's angles               |                  |
+    | foot_strike | per touchdown: +w if a heel strike, -w for a flat, toe or mid strike | 10.0            |
+    | toe_off     | per liftoff: +w if from the toes, -w otherwise                      | 5.0              |
+    | step_rhythm | per touchdown: +w x min(T, T')/max(T, T') if the other leg touched  | 10.0             |
+    |             | down last (T this step's time, T' the previous one's; 0 for the     |                  |
+    |             | first two), -w if the same leg touched down twice in a row          |                  |
+    | support     | w x (feet in raw contact - 1): -w in flight, +w in double support   | 1.0              |
+
+    The last four are not the paper's; the ``humanlike`` preset (proposed plus these
+    four) asks for the gait events directly, pair it with ``target_speed_mps``.
 
     The buffer before a leg's first heel strike is scored by ``planar`` (as in the
     paper) but not by ``pv3`` (not a complete cycle). Heel strikes are confirmed
@@ -198,9 +208,10 @@ class WalkerEnv(gym.Env):
 
         Args:
             reward: preset, one of ``proposed``, ``comparative``, ``planar_deg``,
-                ``heel_bonus``, ``pv3``.
+                ``heel_bonus``, ``pv3``, ``humanlike``.
             reward_weights: ``{term: weight}`` overrides (terms: alive, progress,
-                joint, planar, electricity, torque, heel_bonus, pv3).
+                joint, planar, electricity, torque, heel_bonus, pv3, foot_strike,
+                toe_off, step_rhythm, support).
             planar_unit: unit of eps, ``"rad"`` or ``"deg"``; None = the preset's.
             planar_min_samples: shorter buffers pay nothing (SPEC 1.3; default 10).
             min_hold_steps: contact debounce in control steps (SPEC 2.2; 1 = none).
@@ -319,6 +330,10 @@ class WalkerEnv(gym.Env):
         self._initial_z = 0.0
         self._potential = 0.0
         self._pv3_seen = np.zeros(2, dtype=bool)
+        self._step_index = 0
+        # (leg, control step, duration of the step it ended in steps) of the last
+        # touchdown; leg -1 before the first one.
+        self._last_touchdown = (-1, 0, 0)
 
     # ----------------------------------------------------------------- properties
     @property
@@ -623,6 +638,8 @@ class WalkerEnv(gym.Env):
         if self._pv3_acc is not None:
             self._pv3_acc.reset()
         self._pv3_seen[:] = False
+        self._step_index = 0
+        self._last_touchdown = (-1, 0, 0)
         sense = self._read(forward_kinematics=True)
         self._initial_z = sense["torso_xyz"][2]
         sense["torques"] = np.zeros(6)
@@ -726,10 +743,18 @@ class WalkerEnv(gym.Env):
             terms["reward_electricity"] = -w["electricity"] * power / 6.0
             terms["reward_torque"] = -w["torque"] * sum(x * x for x in actions) / 6.0
 
+        self._step_index += 1
+        if w["support"] != 0.0:
+            terms["reward_support"] = w["support"] * (sum(map(bool, sense["contact"])) - 1)
         events = self._events.update(sense["contact"], sense["s_min"], sense["s_max"])
         planar = self._planar_acc
         pv3 = self._pv3_acc
         for event in events:
+            if event.kind == "liftoff":
+                terms["reward_toe_off"] += w["toe_off"] if event.toe_off else -w["toe_off"]
+                continue
+            terms["reward_foot_strike"] += w["foot_strike"] if event.heel_strike else -w["foot_strike"]
+            terms["reward_step_rhythm"] += w["step_rhythm"] * self._step_rhythm(event)
             if not event.heel_strike:
                 continue
             terms["reward_heel_bonus"] += w["heel_bonus"]
@@ -754,6 +779,19 @@ class WalkerEnv(gym.Env):
         info = self._info(sense, events, scores)
         info.update(terms)
         return obs, reward, terminated, False, info
+
+    def _step_rhythm(self, touchdown) -> float:
+        """Raw step_rhythm of a touchdown: evenness of alternate steps, -1 for a repeat."""
+        when = self._step_index - touchdown.delay_steps
+        last_leg, last_when, last_step = self._last_touchdown
+        if last_leg < 0 or last_leg == touchdown.leg:
+            self._last_touchdown = (touchdown.leg, when, 0)
+            return 0.0 if last_leg < 0 else -1.0
+        step = when - last_when
+        self._last_touchdown = (touchdown.leg, when, step)
+        if last_step <= 0 or step <= 0:
+            return 0.0
+        return min(step, last_step) / max(step, last_step)
 
     # ------------------------------------------------------------------ render
     def render(self):
