@@ -2,7 +2,8 @@
 
 Usage: .venv/bin/python scripts/results_table.py RUN [RUN ...]   (each evaluated: RUN/evaluation/gait.json)
 
-Runs are grouped by (preset, algo) from their config.toml; each group's seeds are
+Runs are grouped by method (preset, algo, target speed, weight overrides) from
+their config.toml; each group's seeds are
 aggregated with planargait.evaluate.aggregate (means, spread = sd across seeds).
 Prints Markdown.
 """
@@ -44,13 +45,22 @@ def _fmt(mean, spread) -> str:
     return f"{mean:.2f}" + (f" ± {spread:.2f}" if spread else "")
 
 
+def _method(config) -> str:
+    """Preset, learner and whatever departs from the preset's defaults (target speed, weights)."""
+    extras = [f"{k}={v:g}" for k, v in sorted(config.reward_weights.items())]
+    speed = dict(config.env).get("target_speed_mps")
+    if speed is not None:
+        extras.insert(0, f"{speed:g} m/s")
+    return f"{config.preset} ({config.algo}{', ' if extras else ''}{', '.join(extras)})"
+
+
 def main(paths: list[str]) -> None:
     groups: dict[str, list[dict]] = defaultdict(list)
     for path in map(Path, paths):
         if not (path / "evaluation" / "gait.json").is_file():
             sys.exit(f"{path}: not evaluated yet; run: planargait evaluate {path} --episodes 5 --seed 0")
         config = load_config_file(path / "config.toml")
-        groups[f"{config.preset} ({config.algo})"].append(json.loads((path / "evaluation" / "gait.json").read_text()))
+        groups[_method(config)].append(json.loads((path / "evaluation" / "gait.json").read_text()))
     columns = sorted(groups)
     print("| measure | " + " | ".join(f"{c}, {len(groups[c])} seeds" for c in columns) + " |")
     print("|---|" + "---|" * len(columns))

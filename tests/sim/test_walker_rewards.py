@@ -184,14 +184,15 @@ def _event_terms_expected(info, weights):
     foot = toe = 0.0
     for event in info["events"]:
         if event.kind == "touchdown":
-            foot += weights["foot_strike"] if event.heel_strike else -weights["foot_strike"]
+            foot -= 0.0 if event.heel_strike else weights["foot_strike"]
         else:
-            toe += weights["toe_off"] if event.toe_off else -weights["toe_off"]
+            toe -= 0.0 if event.toe_off else weights["toe_off"]
     support = weights["support"] * (int(np.sum(info["contact"])) - 1)
     return foot, toe, support
 
 
 def test_gait_event_terms_follow_the_events_and_contact(make_walker, rollout):
+    """Recomputed from each step's events and contact; the terms never pay for an event."""
     weights = {"foot_strike": 7.0, "toe_off": 2.0, "support": 0.5}
     env = make_walker(reward="humanlike", reward_weights=weights)
     steps = _drop(env, steps=60)
@@ -202,21 +203,22 @@ def test_gait_event_terms_follow_the_events_and_contact(make_walker, rollout):
         assert info["reward_foot_strike"] == pytest.approx(foot)
         assert info["reward_toe_off"] == pytest.approx(toe)
         assert info["reward_support"] == pytest.approx(support)
+        assert info["reward_step_rhythm"] <= 0.0
         touchdowns += sum(e.kind == "touchdown" for e in info["events"])
     assert touchdowns >= 2
 
 
-def test_drop_pays_foot_strike_by_strike_kind_and_double_support(make_walker):
+def test_drop_charges_foot_strike_by_strike_kind_and_pays_double_support(make_walker):
     steps = _drop(make_walker(reward="humanlike"), steps=40)
     strikes = [e for _, _, i in steps for e in i["events"] if e.kind == "touchdown"]
     heel = sum(e.heel_strike for e in strikes)
     assert 0 < heel < len(strikes)  # this drop lands on the toes, then rocks onto a heel
-    assert sum(i["reward_foot_strike"] for _, _, i in steps) == pytest.approx(10.0 * (2 * heel - len(strikes)))
-    # In the air the support term pays -1 a step, standing on both feet +1.
-    assert steps[0][2]["reward_support"] == -1.0 and steps[-1][2]["reward_support"] == 1.0
+    assert sum(i["reward_foot_strike"] for _, _, i in steps) == pytest.approx(-10.0 * (len(strikes) - heel))
+    # In the air the support term costs 0.5 a step, standing on both feet pays 0.5.
+    assert steps[0][2]["reward_support"] == -0.5 and steps[-1][2]["reward_support"] == 0.5
 
 
-def test_step_rhythm_known_answer(make_walker):
+def test_step_unevenness_known_answer(make_walker):
     from planargait.gait.events import LegEvent
 
     env = make_walker(reward="humanlike")
@@ -224,14 +226,14 @@ def test_step_rhythm_known_answer(make_walker):
 
     def touchdown(leg, when, delay=2):
         env._step_index = when + delay
-        return env._step_rhythm(LegEvent(leg, "touchdown", "heel", delay, 0.0, 0.1))
+        return env._step_unevenness(LegEvent(leg, "touchdown", "heel", delay, 0.0, 0.1))
 
     # L, R, L 20 steps apart: the first two have no previous step to compare with.
-    assert [touchdown(0, 10), touchdown(1, 30), touchdown(0, 50)] == [0.0, 0.0, 1.0]
-    assert touchdown(1, 60) == pytest.approx(10 / 20)  # a short step after a long one
-    assert touchdown(1, 75) == -1.0  # the same leg again: a hop or a stutter
+    assert [touchdown(0, 10), touchdown(1, 30), touchdown(0, 50)] == [0.0, 0.0, 0.0]
+    assert touchdown(1, 60) == pytest.approx(1 - 10 / 20)  # a short step after a long one
+    assert touchdown(1, 75) == 1.0  # the same leg again: a hop or a stutter
     assert touchdown(0, 90) == 0.0  # a repeat breaks the rhythm: start again
-    assert touchdown(1, 120) == pytest.approx(15 / 30)
+    assert touchdown(1, 120) == pytest.approx(1 - 15 / 30)
     env.reset(seed=0)
     assert touchdown(1, 5) == 0.0  # reset forgets the last touchdown
 
@@ -240,6 +242,6 @@ def test_humanlike_weights_are_the_documented_defaults():
     config = resolve_reward("humanlike")
     assert {k: v for k, v in config.weights.items() if v} == {
         "alive": 1.0, "progress": 121.2, "joint": 0.1, "planar": 3.0,
-        "foot_strike": 10.0, "toe_off": 5.0, "step_rhythm": 10.0, "support": 1.0,
+        "foot_strike": 10.0, "toe_off": 5.0, "step_rhythm": 10.0, "support": 0.5,
     }
     assert resolve_reward("proposed").weights["foot_strike"] == 0.0

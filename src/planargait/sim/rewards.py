@@ -16,17 +16,19 @@ electricity   -w x mean_i |a_i x 0.1 w_i| (a clipped action, w joint speed)     
 torque        -w x mean_i a_i^2                                                  0.1
 heel_bonus    +w at each heel strike (no planarity: the ablation's control)      3.0
 pv3           per leg, per completed cycle: w x (1 - PV3 / 100) (PCA)            3.0
-foot_strike   at each touchdown: +w if a heel strike, -w otherwise               10.0
-toe_off       at each liftoff: +w if from the toes, -w otherwise                 5.0
-step_rhythm   at each touchdown after one of the other leg: +w x min(T, T')      10.0
-              / max(T, T') (T, T' = this and the previous step time); -w when
-              the same leg touches down twice in a row
-support       w x (feet on the ground - 1): -w in flight, +w in double support   1.0
+foot_strike   -w at each touchdown that is not a heel strike                     10.0
+toe_off       -w at each liftoff that is not from the toes                       5.0
+step_rhythm   at each touchdown after one of the other leg: -w x (1 - min(T,     10.0
+              T') / max(T, T')) (T, T' = this and the previous step time); -w
+              when the same leg touches down twice in a row
+support       w x (feet on the ground - 1): -w in flight, +w in double support   0.5
 ============  =================================================================  ===========
 
 The last four are not the paper's: they shape the gait events themselves
 (``humanlike`` switches them on beside the planar term) so that a walker can be
-asked for heel strike, toe off, even steps and double support directly.
+asked for heel strike, toe off, even steps and double support directly. The
+event terms only ever take away: paying per good event is farmed by stepping in
+place (measured: a touchdown every 9 control steps at 0.3 m/s).
 
 ============  ===========================================  ===========
 preset        terms                                        eps unit
@@ -66,7 +68,7 @@ DEFAULT_WEIGHTS = {
     "foot_strike": 10.0,
     "toe_off": 5.0,
     "step_rhythm": 10.0,
-    "support": 1.0,
+    "support": 0.5,
 }
 _BASE = ("alive", "progress", "joint")
 PRESET_TERMS: dict[str, tuple[tuple[str, ...], str]] = {

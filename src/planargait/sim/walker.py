@@ -105,15 +105,17 @@ class WalkerEnv(gym.Env):
     | heel_bonus  | +w per heel strike (planarity not looked at)                        | 3.0              |
     | pv3         | per leg, per complete cycle (heel strike to heel strike):           | 3.0              |
     |             | w x (1 - PV3/100), PV3 from PCA of the cycle's angles               |                  |
-    | foot_strike | per touchdown: +w if a heel strike, -w for a flat, toe or mid strike | 10.0            |
-    | toe_off     | per liftoff: +w if from the toes, -w otherwise                      | 5.0              |
-    | step_rhythm | per touchdown: +w x min(T, T')/max(T, T') if the other leg touched  | 10.0             |
-    |             | down last (T this step's time, T' the previous one's; 0 for the     |                  |
-    |             | first two), -w if the same leg touched down twice in a row          |                  |
-    | support     | w x (feet in raw contact - 1): -w in flight, +w in double support   | 1.0              |
+    | foot_strike | per touchdown that is not a heel strike (flat, toe, mid): -w        | 10.0             |
+    | toe_off     | per liftoff that is not from the toes: -w                           | 5.0              |
+    | step_rhythm | per touchdown after one of the other leg: -w x (1 - min(T, T') /    | 10.0             |
+    |             | max(T, T')), T this step's time, T' the previous one's (0 for the   |                  |
+    |             | first two); -w if the same leg touched down twice in a row          |                  |
+    | support     | w x (feet in raw contact - 1): -w in flight, +w in double support   | 0.5              |
 
     The last four are not the paper's; the ``humanlike`` preset (proposed plus these
     four) asks for the gait events directly, pair it with ``target_speed_mps``.
+    The event terms are penalties only: a first version that also paid +w per heel
+    strike, toe off and even step was farmed by stepping in place every 0.15 s.
 
     The buffer before a leg's first heel strike is scored by ``planar`` (as in the
     paper) but not by ``pv3`` (not a complete cycle). Heel strikes are confirmed
@@ -750,11 +752,12 @@ class WalkerEnv(gym.Env):
         planar = self._planar_acc
         pv3 = self._pv3_acc
         for event in events:
+            # Penalties only: a bonus per event would pay for many short steps.
             if event.kind == "liftoff":
-                terms["reward_toe_off"] += w["toe_off"] if event.toe_off else -w["toe_off"]
+                terms["reward_toe_off"] -= 0.0 if event.toe_off else w["toe_off"]
                 continue
-            terms["reward_foot_strike"] += w["foot_strike"] if event.heel_strike else -w["foot_strike"]
-            terms["reward_step_rhythm"] += w["step_rhythm"] * self._step_rhythm(event)
+            terms["reward_foot_strike"] -= 0.0 if event.heel_strike else w["foot_strike"]
+            terms["reward_step_rhythm"] -= w["step_rhythm"] * self._step_unevenness(event)
             if not event.heel_strike:
                 continue
             terms["reward_heel_bonus"] += w["heel_bonus"]
@@ -780,18 +783,18 @@ class WalkerEnv(gym.Env):
         info.update(terms)
         return obs, reward, terminated, False, info
 
-    def _step_rhythm(self, touchdown) -> float:
-        """Raw step_rhythm of a touchdown: evenness of alternate steps, -1 for a repeat."""
+    def _step_unevenness(self, touchdown) -> float:
+        """1 - min(T, T')/max(T, T') of alternate steps T, T'; 1 for a repeated leg; 0 before two steps."""
         when = self._step_index - touchdown.delay_steps
         last_leg, last_when, last_step = self._last_touchdown
         if last_leg < 0 or last_leg == touchdown.leg:
             self._last_touchdown = (touchdown.leg, when, 0)
-            return 0.0 if last_leg < 0 else -1.0
+            return 0.0 if last_leg < 0 else 1.0
         step = when - last_when
         self._last_touchdown = (touchdown.leg, when, step)
         if last_step <= 0 or step <= 0:
             return 0.0
-        return min(step, last_step) / max(step, last_step)
+        return 1.0 - min(step, last_step) / max(step, last_step)
 
     # ------------------------------------------------------------------ render
     def render(self):
