@@ -167,6 +167,7 @@ def train(
     set_: Annotated[list[str], typer.Option("--set", help="Override a setting: KEY=VALUE (dotted keys). Repeatable.")] = [],  # noqa: B006
     resume: Annotated[Path | None, typer.Option("--resume", help="Continue the run in this folder from its newest checkpoint.")] = None,
     paper_budget: Annotated[bool, typer.Option("--paper-budget", help="The paper's budget: 500,000 episodes (REINFORCE).")] = False,
+    init_from: Annotated[str | None, typer.Option("--init-from", help="PPO/SAC warm start from a policy.pt, run folder or shipped walker name.")] = None,
 ) -> None:
     """Train a walker: the paper's REINFORCE, or PPO/SAC from Stable-Baselines3.
 
@@ -184,7 +185,8 @@ def train(
             raise InputError("--config cannot be combined with --resume; the run keeps its config.toml")
     else:
         settings = load_config_file(config) if config is not None else TrainConfig()
-    flags = {"preset": preset, "algo": algo, "episodes": episodes, "steps": steps, "seed": seed, "envs": envs}
+    flags = {"preset": preset, "algo": algo, "episodes": episodes, "steps": steps, "seed": seed, "envs": envs,
+             "init_from": init_from}
     for name, value in flags.items():
         if value is not None:
             setattr(settings, name, value)

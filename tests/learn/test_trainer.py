@@ -231,3 +231,39 @@ def test_ppo_divergence_stops_with_a_clear_error(tmp_path):
     for checkpoint in RunDir(tmp_path / "run").checkpoints():
         state = read_checkpoint(checkpoint)
         assert state["counters"]["env_steps"] >= 0  # whatever was written is readable
+
+
+def test_warm_start_begins_from_the_source_policy_and_normaliser(tmp_path):
+    from planargait.learn.sb3 import WARM_START_OBS_COUNT, build_model, build_vec_env, warm_start
+
+    source = train(apply_overrides(TrainConfig(algo="ppo", steps=128, envs=2, log_every_steps=64), TINY_SB3),
+                   out=tmp_path / "source")
+    config = apply_overrides(TrainConfig(algo="ppo", preset="humanlike", steps=64, envs=2, seed=3), TINY_SB3)
+    config.init_from = str(source.run.path)
+    policy = load_policy(source.run.path)
+    venv = build_vec_env(config)
+    model = build_model(config, venv)
+    warm_start(model, venv, policy)
+    obs = np.random.default_rng(0).normal(size=(4, 22)).astype(np.float32)
+    expected = policy.act(obs)
+    actions, _ = model.predict(venv.normalize_obs(obs), deterministic=True)
+    np.testing.assert_allclose(np.clip(actions, -1, 1), expected, atol=1e-6)
+    assert venv.obs_rms.count == WARM_START_OBS_COUNT
+    venv.close()
+    warm = train(config, out=tmp_path / "warm")
+    assert warm.counters["env_steps"] >= 64 and RunDir(warm.run.path).load_config().init_from == str(source.run.path)
+
+
+@pytest.mark.parametrize(("change", "message"), [
+    (dict(algo="reinforce"), "init_from"),
+    (dict(algo="sac"), "ppo policy cannot start a sac run"),
+    (dict(init_from="no-such-walker"), "shipped walker"),
+])
+def test_warm_start_bad_source_is_refused_before_writing(tmp_path, change, message):
+    config = apply_overrides(TrainConfig(algo="ppo", steps=64, envs=2), TINY_SB3)
+    config.init_from = "proposed-ppo"
+    for name, value in change.items():
+        setattr(config, name, value)
+    with pytest.raises(InputError, match=message):
+        train(config, out=tmp_path / "run")
+    assert not (tmp_path / "run").exists()

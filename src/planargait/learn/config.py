@@ -106,6 +106,8 @@ class TrainConfig:
     keep_checkpoints: int = _f(3, "how many checkpoints to keep")
     log_every_steps: int = _f(4096, "ppo/sac: one metrics.csv row per this many environment steps")
     torch_threads: int = _f(1, "torch threads (1 is fastest for these small MLPs)")
+    init_from: str = _f("", "ppo/sac warm start: the weights and observation normaliser of a policy.pt, run "
+                            "folder or shipped walker name (same learner and network); counters start at 0")
     reward_weights: dict = _f({}, "reward weight overrides by term name, e.g. planar = 5.0")
     env: dict = _f({}, "other WalkerEnv arguments, e.g. planar_unit = 'deg', min_hold_steps = 3")
     reinforce: ReinforceConfig = field(default_factory=ReinforceConfig, metadata={"help": "REINFORCE settings"})
@@ -126,6 +128,8 @@ class TrainConfig:
                               ("log_every_steps", 1), ("torch_threads", 1)):
             if getattr(self, name) < minimum:
                 raise InputError(f"{name} must be >= {minimum}, got {getattr(self, name)}")
+        if self.init_from and self.algo == "reinforce":
+            raise InputError("init_from (a warm start) is for ppo and sac; leave it empty for reinforce")
         if self.vec_env not in ("dummy", "subproc"):
             raise unknown_name("vec_env", self.vec_env, ("dummy", "subproc"))
         if self.reinforce.activation not in ("tanh", "relu", "elu"):

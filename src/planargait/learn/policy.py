@@ -40,6 +40,16 @@ class LoadedPolicy:
 
             self._model = load_sb3_model(self.algo, payload["model_zip"])
 
+    @property
+    def sb3_model(self):
+        """The Stable-Baselines3 model of a ppo/sac policy."""
+        return self._model
+
+    @property
+    def obs_stats(self) -> dict | None:
+        """Observation normaliser statistics (mean, var, epsilon, clip_obs), None without."""
+        return self._obs_rms
+
     def _normalize(self, obs: np.ndarray) -> np.ndarray:
         if self._obs_rms is None:
             return obs.astype(np.float32)

@@ -34,6 +34,9 @@ _LOSS_KEYS = {
 }
 
 
+WARM_START_OBS_COUNT = 1e5
+
+
 def linear_schedule(initial: float):
     """SB3 schedule that decays linearly from ``initial`` to 0 over the run."""
 
@@ -166,7 +169,8 @@ class _RunCallback(BaseCallback):
         self.session.record(row, advance=advance)
 
 
-def train_sb3(config: TrainConfig, run: RunDir, checkpoint: dict | None):
+def train_sb3(config: TrainConfig, run: RunDir, checkpoint: dict | None, init=None):
+    """Train or resume ``run``; ``init`` (a LoadedPolicy) warm-starts a new run's policy and normaliser."""
     from planargait.learn.trainer import TrainResult
 
     algo_cls = ALGORITHMS[config.algo]
@@ -183,6 +187,8 @@ def train_sb3(config: TrainConfig, run: RunDir, checkpoint: dict | None):
         done, wall = int(checkpoint["counters"]["env_steps"]), checkpoint["wall_time_s"]
     else:
         model = build_model(config, venv)
+        if init is not None:
+            warm_start(model, venv, init)
         done, wall = 0, 0.0
     capture = _Capture()
     model.set_logger(Logger(folder=None, output_formats=[capture]))
@@ -229,6 +235,17 @@ def train_sb3(config: TrainConfig, run: RunDir, checkpoint: dict | None):
     counters = {"env_steps": int(model.num_timesteps), "episodes": callback.episodes, "updates": callback.updates}
     return TrainResult(run, model.num_timesteps >= config.steps, session.stop.signal_name, counters,
                        session.checkpoint_s, session.wall_time_s)
+
+
+def warm_start(model, venv, init) -> None:
+    """Copy a loaded policy's network (actor, critic, noise) and observation statistics."""
+    model.policy.load_state_dict(init.sb3_model.policy.state_dict())
+    stats = init.obs_stats
+    if isinstance(venv, VecNormalize) and stats is not None:
+        venv.obs_rms.mean = np.array(stats["mean"], dtype=np.float64)
+        venv.obs_rms.var = np.array(stats["var"], dtype=np.float64)
+        # Weigh the old statistics like a long run's, so the first rollouts do not swing them.
+        venv.obs_rms.count = WARM_START_OBS_COUNT
 
 
 def _model_bytes(model) -> bytes:

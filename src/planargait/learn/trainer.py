@@ -67,15 +67,37 @@ def train(config: TrainConfig, out: str | Path | None = None, resume: str | Path
     probe = make_env(config)  # fails on bad env arguments before anything is written
     obs_dim, act_dim = probe.observation_space.shape[0], probe.action_space.shape[0]
     probe.close()
+    init = None
     if checkpoint is not None:
         _check_compatible(run, checkpoint, config, obs_dim, act_dim)
     else:
+        init = _warm_start_policy(config, obs_dim, act_dim)
         run.create(config)
     if config.algo == "reinforce":
         return _train_reinforce(config, run, checkpoint, obs_dim, act_dim)
     from planargait.learn.sb3 import train_sb3
 
-    return train_sb3(config, run, checkpoint)
+    return train_sb3(config, run, checkpoint, init=init)
+
+
+def _warm_start_policy(config: TrainConfig, obs_dim: int, act_dim: int):
+    """The policy named by ``config.init_from`` (None without), checked to fit this run."""
+    if not config.init_from:
+        return None
+    from planargait.learn.policy import load_policy
+
+    policy = load_policy(config.init_from)
+    if policy.algo != config.algo:
+        raise InputError(f"init_from {config.init_from}: a {policy.algo} policy cannot start a {config.algo} run; "
+                         f"use --algo {policy.algo} or another policy")
+    if (policy.obs_dim, policy.act_dim) != (obs_dim, act_dim):
+        raise InputError(f"init_from {config.init_from}: the policy takes {policy.obs_dim} observations and gives "
+                         f"{policy.act_dim} actions, the environment has {obs_dim} and {act_dim}")
+    stored = getattr(policy.config, config.algo).net_arch
+    if stored != getattr(config, config.algo).net_arch:
+        raise InputError(f"init_from {config.init_from}: its network is {stored}, this run's is "
+                         f"{getattr(config, config.algo).net_arch}; set --set {config.algo}.net_arch={stored}")
+    return policy
 
 
 def default_run_dir(config: TrainConfig) -> Path:
