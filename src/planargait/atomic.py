@@ -62,16 +62,21 @@ def staged_folder(target: str | os.PathLike, replace: bool = False) -> Iterator[
     try:
         yield staging
         if replace:
-            old = None
-            if target.exists():
-                old = target.with_name(f".{target.name}.old-{os.getpid()}")
-                os.replace(target, old)
-            os.replace(staging, target)
-            if old is not None:
-                shutil.rmtree(old, ignore_errors=True)
+            _swap_in(staging, target)
         else:
             target.mkdir(parents=True, exist_ok=True)
             for item in staging.iterdir():
-                os.replace(item, target / item.name)
+                _swap_in(item, target / item.name)
     finally:
         shutil.rmtree(staging, ignore_errors=True)
+
+
+def _swap_in(source: Path, target: Path) -> None:
+    """Rename ``source`` to ``target``; an existing folder there is replaced as a whole."""
+    old = None
+    if target.is_dir() and not target.is_symlink():
+        old = target.with_name(f".{target.name}.old-{os.getpid()}")
+        os.replace(target, old)
+    os.replace(source, target)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
