@@ -1,9 +1,10 @@
 """``planargait demo``: the shipped walkers evaluated, compared with the paper and human data, in a minute.
 
-With shipped walkers (``planargait/data/policies``): each ``proposed-*`` and
-``comparative-*`` walker (PPO preferred) is evaluated for one episode with every
-figure (and a video of the proposed one), the bundled human trial is analysed,
-and one report compares them. Without shipped walkers: the human trials only.
+With shipped walkers (``planargait/data/policies``): one walker per method
+(``humanlike-*``, ``proposed-*``, ``comparative-*``; PPO preferred) is evaluated
+for one episode with every figure (and a video of the first one), the bundled
+human trial is analysed, and one report compares them. Without shipped walkers:
+the human trials only.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from pathlib import Path
 from planargait.learn.shipped import shipped_names
 
 PREFERENCE = ("ppo", "sac", "reinforce")
+METHODS = ("humanlike", "proposed", "comparative")
 
 
 @dataclass
@@ -25,10 +27,10 @@ class DemoResult:
 
 
 def demo_walkers() -> list[str]:
-    """One shipped walker per method, the proposed first: PPO if shipped, else SAC, else REINFORCE."""
+    """One shipped walker per method, in METHODS order: PPO if shipped, else SAC, else REINFORCE."""
     names = shipped_names()
     chosen = []
-    for method in ("proposed", "comparative"):
+    for method in METHODS:
         for algo in PREFERENCE:
             if f"{method}-{algo}" in names:
                 chosen.append(f"{method}-{algo}")
@@ -46,7 +48,7 @@ def run_demo(out: Path, video: bool = True, progress=print) -> DemoResult:
     for name in walkers:
         progress(f"evaluating the shipped walker {name} ...")
         evaluate(name, out=out / name, episodes=1, seed=0, figures=True,
-                 video=video and name.startswith("proposed"), video_every=4, video_size=(320, 240))
+                 video=video and name == walkers[0], video_every=4, video_size=(320, 240))
         folders.append(out / name)
     progress("analysing the bundled human trial walk1 ...")
     analyze("human:walk1", out / "human-walk1")
