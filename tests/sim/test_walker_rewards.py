@@ -245,3 +245,28 @@ def test_humanlike_weights_are_the_documented_defaults():
         "foot_strike": 10.0, "toe_off": 5.0, "step_rhythm": 10.0, "support": 0.5,
     }
     assert resolve_reward("proposed").weights["foot_strike"] == 0.0
+
+
+def test_swing_unevenness_known_answer(make_walker):
+    from planargait.gait.events import LegEvent
+
+    env = make_walker(reward="humanlike", reward_weights={"swing_rhythm": 10.0})
+    env.reset(seed=0)
+
+    def event(kind, leg, when, delay=2):
+        env._step_index = when + delay
+        e = LegEvent(leg, kind, "heel" if kind == "touchdown" else "toe", delay, 0.0, 0.1)
+        if kind == "liftoff":
+            env._liftoff_step[leg] = when
+            return None
+        return env._swing_unevenness(e)
+
+    assert event("touchdown", 0, 5) == 0.0  # no liftoff seen yet
+    event("liftoff", 1, 10)
+    assert event("touchdown", 1, 30) == 0.0  # a 20-step swing, nothing to compare with
+    event("liftoff", 0, 35)
+    assert event("touchdown", 0, 40) == pytest.approx(1 - 5 / 20)  # a 5-step shuffle
+    event("liftoff", 1, 45)
+    assert event("touchdown", 1, 65) == pytest.approx(1 - 5 / 20)
+    env.reset(seed=0)
+    assert env._liftoff_step == [-1, -1] and env._swing_steps == [0, 0]

@@ -21,6 +21,9 @@ toe_off       -w at each liftoff that is not from the toes                      
 step_rhythm   at each touchdown after one of the other leg: -w x (1 - min(T,     10.0
               T') / max(T, T')) (T, T' = this and the previous step time); -w
               when the same leg touches down twice in a row
+swing_rhythm  at each touchdown: -w x (1 - min(S, S') / max(S, S')), S this      10.0
+              leg's swing time, S' the other leg's last (no preset has it; set a
+              weight to add it: it catches a leg that only shuffles)
 support       w x (feet on the ground - 1): -w in flight, +w in double support   0.5
 ============  =================================================================  ===========
 
@@ -54,7 +57,7 @@ from planargait.gait.plane import ANGLE_UNITS
 
 TERM_NAMES = (
     "alive", "progress", "joint", "planar", "electricity", "torque", "heel_bonus", "pv3",
-    "foot_strike", "toe_off", "step_rhythm", "support",
+    "foot_strike", "toe_off", "step_rhythm", "support", "swing_rhythm",
 )
 DEFAULT_WEIGHTS = {
     "alive": 1.0,
@@ -69,6 +72,7 @@ DEFAULT_WEIGHTS = {
     "toe_off": 5.0,
     "step_rhythm": 10.0,
     "support": 0.5,
+    "swing_rhythm": 10.0,
 }
 _BASE = ("alive", "progress", "joint")
 PRESET_TERMS: dict[str, tuple[tuple[str, ...], str]] = {

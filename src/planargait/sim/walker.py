@@ -110,6 +110,8 @@ class WalkerEnv(gym.Env):
     | step_rhythm | per touchdown after one of the other leg: -w x (1 - min(T, T') /    | 10.0             |
     |             | max(T, T')), T this step's time, T' the previous one's (0 for the   |                  |
     |             | first two); -w if the same leg touched down twice in a row          |                  |
+    | swing_rhythm| per touchdown: -w x (1 - min(S, S')/max(S, S')), S this leg's swing | 0 (opt-in)       |
+    |             | time (liftoff to touchdown), S' the other leg's last one            |                  |
     | support     | w x (feet in raw contact - 1): -w in flight, +w in double support   | 0.5              |
 
     The last four are not the paper's; the ``humanlike`` preset (proposed plus these
@@ -213,7 +215,7 @@ class WalkerEnv(gym.Env):
                 ``heel_bonus``, ``pv3``, ``humanlike``.
             reward_weights: ``{term: weight}`` overrides (terms: alive, progress,
                 joint, planar, electricity, torque, heel_bonus, pv3, foot_strike,
-                toe_off, step_rhythm, support).
+                toe_off, step_rhythm, swing_rhythm, support).
             planar_unit: unit of eps, ``"rad"`` or ``"deg"``; None = the preset's.
             planar_min_samples: shorter buffers pay nothing (SPEC 1.3; default 10).
             min_hold_steps: contact debounce in control steps (SPEC 2.2; 1 = none).
@@ -336,6 +338,8 @@ class WalkerEnv(gym.Env):
         # (leg, control step, duration of the step it ended in steps) of the last
         # touchdown; leg -1 before the first one.
         self._last_touchdown = (-1, 0, 0)
+        self._liftoff_step = [-1, -1]  # control step of each leg's last liftoff (-1: none yet)
+        self._swing_steps = [0, 0]  # duration of each leg's last swing (0: none yet)
 
     # ----------------------------------------------------------------- properties
     @property
@@ -642,6 +646,8 @@ class WalkerEnv(gym.Env):
         self._pv3_seen[:] = False
         self._step_index = 0
         self._last_touchdown = (-1, 0, 0)
+        self._liftoff_step = [-1, -1]
+        self._swing_steps = [0, 0]
         sense = self._read(forward_kinematics=True)
         self._initial_z = sense["torso_xyz"][2]
         sense["torques"] = np.zeros(6)
@@ -755,9 +761,11 @@ class WalkerEnv(gym.Env):
             # Penalties only: a bonus per event would pay for many short steps.
             if event.kind == "liftoff":
                 terms["reward_toe_off"] -= 0.0 if event.toe_off else w["toe_off"]
+                self._liftoff_step[event.leg] = self._step_index - event.delay_steps
                 continue
             terms["reward_foot_strike"] -= 0.0 if event.heel_strike else w["foot_strike"]
             terms["reward_step_rhythm"] -= w["step_rhythm"] * self._step_unevenness(event)
+            terms["reward_swing_rhythm"] -= w["swing_rhythm"] * self._swing_unevenness(event)
             if not event.heel_strike:
                 continue
             terms["reward_heel_bonus"] += w["heel_bonus"]
@@ -782,6 +790,18 @@ class WalkerEnv(gym.Env):
         info = self._info(sense, events, scores)
         info.update(terms)
         return obs, reward, terminated, False, info
+
+    def _swing_unevenness(self, touchdown) -> float:
+        """1 - min(S, S')/max(S, S'): this leg's swing time S against the other leg's last, S'."""
+        leg = touchdown.leg
+        if self._liftoff_step[leg] < 0:
+            return 0.0
+        swing = self._step_index - touchdown.delay_steps - self._liftoff_step[leg]
+        self._swing_steps[leg] = swing
+        other = self._swing_steps[1 - leg]
+        if swing <= 0 or other <= 0:
+            return 0.0
+        return 1.0 - min(swing, other) / max(swing, other)
 
     def _step_unevenness(self, touchdown) -> float:
         """1 - min(T, T')/max(T, T') of alternate steps T, T'; 1 for a repeated leg; 0 before two steps."""
