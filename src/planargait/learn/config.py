@@ -70,6 +70,8 @@ class PPOConfig:
     log_std_init: float = _f(-2.0, "initial log std (Zoo: -2)")
     net_arch: list = _f([256, 256], "hidden layers of the policy and value MLPs (Zoo: 256-256, ReLU)")
     normalize_obs: bool = _f(True, "VecNormalize observations, statistics saved with the policy (Zoo: True)")
+    mirror_policy: bool = _f(False, "left-right mirror-equivariant actor (one leg network used for both legs; "
+                                    "needs use_sde = false); not in the Zoo")
 
 
 @dataclass
@@ -128,6 +130,8 @@ class TrainConfig:
                               ("log_every_steps", 1), ("torch_threads", 1)):
             if getattr(self, name) < minimum:
                 raise InputError(f"{name} must be >= {minimum}, got {getattr(self, name)}")
+        if self.ppo.mirror_policy and self.ppo.use_sde:
+            raise InputError("ppo.mirror_policy needs Gaussian noise per action: also --set ppo.use_sde=false")
         if self.init_from and self.algo == "reinforce":
             raise InputError("init_from (a warm start) is for ppo and sac; leave it empty for reinforce")
         if self.vec_env not in ("dummy", "subproc"):

@@ -66,14 +66,23 @@ def build_vec_env(config: TrainConfig, n_envs: int | None = None):
     settings = getattr(config, config.algo)
     if settings.normalize_obs:
         venv = VecNormalize(venv, norm_obs=True, norm_reward=False, gamma=settings.gamma)
+        if getattr(settings, "mirror_policy", False):
+            from planargait.learn.symmetry import MirrorRunningMeanStd
+
+            venv.obs_rms = MirrorRunningMeanStd(shape=venv.observation_space.shape)
     return venv
 
 
 def build_model(config: TrainConfig, venv):
     if config.algo == "ppo":
         s = config.ppo
+        policy = "MlpPolicy"
+        if s.mirror_policy:
+            from planargait.learn.symmetry import MirrorActorCriticPolicy
+
+            policy = MirrorActorCriticPolicy
         return PPO(
-            "MlpPolicy", venv, learning_rate=s.learning_rate, n_steps=s.n_steps, batch_size=s.batch_size,
+            policy, venv, learning_rate=s.learning_rate, n_steps=s.n_steps, batch_size=s.batch_size,
             n_epochs=s.n_epochs, gamma=s.gamma, gae_lambda=s.gae_lambda, clip_range=linear_schedule(s.clip_range),
             ent_coef=s.ent_coef, vf_coef=s.vf_coef, max_grad_norm=s.max_grad_norm, use_sde=s.use_sde,
             sde_sample_freq=s.sde_sample_freq, seed=config.seed, device="cpu", verbose=0,
