@@ -270,3 +270,22 @@ def test_swing_unevenness_known_answer(make_walker):
     assert event("touchdown", 1, 65) == pytest.approx(1 - 5 / 20)
     env.reset(seed=0)
     assert env._liftoff_step == [-1, -1] and env._swing_steps == [0, 0]
+
+
+def test_double_support_past_the_limit_costs_instead_of_paying(make_walker):
+    limit_s = 0.03
+    env = make_walker(reward="humanlike", max_double_support_s=limit_s)
+    steps = _drop(env, steps=60)
+    both = 0
+    for _, _, info in steps:
+        both = both + 1 if np.all(info["contact"]) else 0
+        expected = -0.5 if both * env.dt > limit_s or not np.any(info["contact"]) else 0.5 * (int(np.sum(info["contact"])) - 1)
+        assert info["reward_support"] == pytest.approx(expected)
+    assert both * env.dt > limit_s  # the drop ends standing on both feet, charged
+
+
+def test_double_support_limit_must_be_positive(make_walker):
+    from planargait.errors import InputError
+
+    with pytest.raises(InputError, match="max_double_support_s"):
+        make_walker(max_double_support_s=0.0)

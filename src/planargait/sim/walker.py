@@ -113,6 +113,7 @@ class WalkerEnv(gym.Env):
     | swing_rhythm| per touchdown: -w x (1 - min(S, S')/max(S, S')), S this leg's swing | 0 (opt-in)       |
     |             | time (liftoff to touchdown), S' the other leg's last one            |                  |
     | support     | w x (feet in raw contact - 1): -w in flight, +w in double support   | 0.5              |
+    |             | (with ``max_double_support_s``: -w once double support lasts longer) |                  |
 
     The last four are not the paper's; the ``humanlike`` preset (proposed plus these
     four) asks for the gait events directly, pair it with ``target_speed_mps``.
@@ -194,6 +195,7 @@ class WalkerEnv(gym.Env):
         terminate_when_unhealthy: bool = True,
         walk_target: Sequence[float] = (1000.0, 0.0),
         target_speed_mps: float | None = None,
+        max_double_support_s: float | None = None,
         joint_limit_threshold: float = 0.99,
         observation_clip: float = 5.0,
         solver_iterations: int = 5,
@@ -232,6 +234,9 @@ class WalkerEnv(gym.Env):
                 walking speed: progress then pays up to this speed and loses as
                 much above it (a tent peaking at the target), so a walker is not
                 rewarded for running.
+            max_double_support_s: None (support pays +w for any double support), or
+                the longest double support it pays for: past it, standing or
+                sliding on both feet costs -w a step (a walker must keep stepping).
             joint_limit_threshold: scaled position counted as at the limit.
             observation_clip: observation bound.
             solver_iterations, contact_erp: PyBullet solver settings (Gymperium's).
@@ -280,6 +285,9 @@ class WalkerEnv(gym.Env):
         if target_speed_mps is not None and not (math.isfinite(target_speed_mps) and target_speed_mps > 0):
             raise InputError(f"target_speed_mps must be a positive number of m/s or None, got {target_speed_mps!r}")
         self.target_speed_mps = None if target_speed_mps is None else float(target_speed_mps)
+        if max_double_support_s is not None and not (math.isfinite(max_double_support_s) and max_double_support_s > 0):
+            raise InputError(f"max_double_support_s must be a positive number of s or None, got {max_double_support_s!r}")
+        self.max_double_support_s = None if max_double_support_s is None else float(max_double_support_s)
         self.joint_limit_threshold = float(joint_limit_threshold)
         self.observation_clip = float(observation_clip)
         self.solver_iterations = int(solver_iterations)
@@ -340,6 +348,7 @@ class WalkerEnv(gym.Env):
         self._last_touchdown = (-1, 0, 0)
         self._liftoff_step = [-1, -1]  # control step of each leg's last liftoff (-1: none yet)
         self._swing_steps = [0, 0]  # duration of each leg's last swing (0: none yet)
+        self._double_support_steps = 0
 
     # ----------------------------------------------------------------- properties
     @property
@@ -648,6 +657,7 @@ class WalkerEnv(gym.Env):
         self._last_touchdown = (-1, 0, 0)
         self._liftoff_step = [-1, -1]
         self._swing_steps = [0, 0]
+        self._double_support_steps = 0
         sense = self._read(forward_kinematics=True)
         self._initial_z = sense["torso_xyz"][2]
         sense["torques"] = np.zeros(6)
@@ -753,7 +763,11 @@ class WalkerEnv(gym.Env):
 
         self._step_index += 1
         if w["support"] != 0.0:
-            terms["reward_support"] = w["support"] * (sum(map(bool, sense["contact"])) - 1)
+            feet = sum(map(bool, sense["contact"]))
+            self._double_support_steps = self._double_support_steps + 1 if feet == 2 else 0
+            if self.max_double_support_s is not None and self._double_support_steps * self.dt > self.max_double_support_s:
+                feet = 0
+            terms["reward_support"] = w["support"] * (feet - 1)
         events = self._events.update(sense["contact"], sense["s_min"], sense["s_max"])
         planar = self._planar_acc
         pv3 = self._pv3_acc
