@@ -1,9 +1,10 @@
 """The RESULTS.md table: per method and learner, mean ± sd across seeds, beside the paper and human values.
 
-Usage: .venv/bin/python scripts/results_table.py RUN [RUN ...]   (each evaluated: RUN/evaluation/gait.json)
+Usage: .venv/bin/python scripts/results_table.py [--method=LABEL] RUN [RUN ...] [--method=LABEL RUN ...]
+(each run evaluated: RUN/evaluation/gait.json)
 
 Runs are grouped by method (preset, algo, target speed, weight overrides) from
-their config.toml; each group's seeds are
+their config.toml, or by the --method=LABEL given before them; each group's seeds are
 aggregated with planargait.evaluate.aggregate (means, spread = sd across seeds).
 Prints Markdown.
 """
@@ -32,7 +33,6 @@ ROWS = [
     ("speed (m/s)", lambda g: g["speed_mps"], lambda s: s["speed_mps"]),
     ("distance (m)", lambda g: g["distance_m"], lambda s: s["distance_m"]),
     ("duty factor", lambda g: g["duty_factor"], lambda s: s["duty_factor"]),
-    ("falls (of the episodes)", lambda g: g["falls"], lambda s: s["falls"]),
     ("cost of transport", lambda g: g["cost_of_transport"], lambda s: s["cost_of_transport"]),
 ]
 
@@ -54,15 +54,20 @@ def _method(config) -> str:
     return f"{config.preset} ({config.algo}{', ' if extras else ''}{', '.join(extras)})"
 
 
-def main(paths: list[str]) -> None:
+def main(args: list[str]) -> None:
     groups: dict[str, list[dict]] = defaultdict(list)
-    for path in map(Path, paths):
+    label = None
+    for arg in args:
+        if arg.startswith("--method="):
+            label = arg.split("=", 1)[1]
+            continue
+        path = Path(arg)
         if not (path / "evaluation" / "gait.json").is_file():
             sys.exit(f"{path}: not evaluated yet; run: planargait evaluate {path} --episodes 5 --seed 0")
         config = load_config_file(path / "config.toml")
-        groups[_method(config)].append(json.loads((path / "evaluation" / "gait.json").read_text()))
+        groups[label or _method(config)].append(json.loads((path / "evaluation" / "gait.json").read_text()))
     columns = sorted(groups)
-    print("| measure | " + " | ".join(f"{c}, {len(groups[c])} seeds" for c in columns) + " |")
+    print("| measure | " + " | ".join(f"{c}, {len(groups[c])} seed{'s' if len(groups[c]) > 1 else ''}" for c in columns) + " |")
     print("|---|" + "---|" * len(columns))
     for label, get, get_spread in ROWS:
         cells = []
@@ -73,6 +78,11 @@ def main(paths: list[str]) -> None:
             except (KeyError, TypeError):
                 cells.append("n/a")
         print(f"| {label} | " + " | ".join(cells) + " |")
+    falls = []
+    for column in columns:
+        counts = [g["falls"] for g in groups[column]]
+        falls.append(" + ".join(str(c) for c in counts) + f" of {sum(g['episodes'] for g in groups[column])}")
+    print("| episodes that fell (per seed) | " + " | ".join(falls) + " |")
     print()
     for key in ("proposed", "comparative", "human_hard", "human_soft"):
         pv = PAPER_PV[key]
