@@ -3,8 +3,8 @@
 Usage: .venv/bin/python scripts/ship_policy.py RUN NAME [--episodes 5]
 
 Evaluates RUN (deterministic, seeds 0..episodes-1, no figures) and copies its
-policy.pt, config.toml, metrics.csv and the evaluation's gait.json and
-evaluation.json into src/planargait/data/policies/NAME/.
+policy.pt, config.toml, metrics.csv and the evaluation's gait.json,
+evaluation.json and episodes.csv into src/planargait/data/policies/NAME/.
 """
 
 from __future__ import annotations
@@ -42,6 +42,7 @@ def main() -> None:
             elif "policy" in data:
                 data["policy"] = args.name
             (staging / name).write_text(json.dumps(data, indent=2) + "\n")
+        shutil.copyfile(result.out / "episodes.csv", staging / "episodes.csv")
         shutil.rmtree(target, ignore_errors=True)
         staging.rename(target)
     print(f"shipped {args.run} as {args.name}: {target}")

@@ -25,10 +25,30 @@ def test_each_shipped_walker_loads_by_name(name):
     assert policy.obs_dim == 22 and policy.act(np.zeros(22)).shape == (6,)
     preset, algo = name.rsplit("-", 1)
     assert policy.config.preset == preset and policy.algo == algo
-    for file in ("config.toml", "metrics.csv", "gait.json", "evaluation.json"):
+    for file in ("config.toml", "metrics.csv", "gait.json", "evaluation.json", "episodes.csv"):
         assert (shipped_root() / name / file).is_file()
 
 
+@pytest.mark.parametrize("name", NAMES)
+def test_shipped_first_episode_reproduces_its_shipped_row(name, tmp_path):
+    import csv
+
+    from planargait.evaluate import evaluate
+
+    with open(shipped_root() / name / "episodes.csv", newline="") as handle:
+        shipped = next(csv.DictReader(handle))
+    result = evaluate(name, out=tmp_path / "e", episodes=1, seed=int(shipped["seed"]), figures=False)
+    with open(result.out / "episodes.csv", newline="") as handle:
+        again = next(csv.DictReader(handle))
+    assert again["steps"] == shipped["steps"] and again["fell"] == shipped["fell"]
+    for key in ("speed_mps", "duty_factor", "pv3_left", "pv3_right", "heel_strike_ratio_left",
+                "heel_strike_ratio_right", "toe_off_ratio_left", "toe_off_ratio_right"):
+        if shipped[key] in ("", "nan"):
+            continue
+        assert float(again[key]) == pytest.approx(float(shipped[key]), rel=1e-3, abs=1e-6), key
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize("name", NAMES)
 def test_shipped_evaluation_reproduces_the_shipped_gait_json(name, tmp_path):
     from planargait.evaluate import evaluate
