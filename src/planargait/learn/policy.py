@@ -110,18 +110,23 @@ def _from_policy_file(path: Path) -> LoadedPolicy:
 
 
 def _from_checkpoint(state: dict, source: str) -> LoadedPolicy:
+    return LoadedPolicy(checkpoint_policy_payload(state), source)
+
+
+def checkpoint_policy_payload(state: dict) -> dict:
+    """The policy-file payload (what ``policy.pt`` holds) of a training checkpoint."""
+    from planargait.learn.trainer import POLICY_FORMAT
+
     if state["algo"] == "reinforce":
         learner = state["learner"]
-        payload = {"algo": "reinforce", "obs_dim": state["obs_dim"], "act_dim": state["act_dim"],
-                   "config": state["config"], "policy": learner["policy"], "obs_rms": learner.get("obs_rms")}
-    else:
-        rms = None
-        if state.get("vec_normalize") is not None:
-            import pickle
+        return {"format": POLICY_FORMAT, "algo": "reinforce", "obs_dim": state["obs_dim"], "act_dim": state["act_dim"],
+                "config": state["config"], "policy": learner["policy"], "obs_rms": learner.get("obs_rms")}
+    rms = None
+    if state.get("vec_normalize") is not None:
+        import pickle
 
-            normalizer = pickle.loads(state["vec_normalize"])
-            rms = {"mean": normalizer.obs_rms.mean, "var": normalizer.obs_rms.var,
-                   "epsilon": normalizer.epsilon, "clip_obs": normalizer.clip_obs}
-        payload = {"algo": state["algo"], "obs_dim": state["obs_dim"], "act_dim": state["act_dim"],
-                   "config": state["config"], "model_zip": state["model_zip"], "obs_rms": rms}
-    return LoadedPolicy(payload, source)
+        normalizer = pickle.loads(state["vec_normalize"])
+        rms = {"mean": normalizer.obs_rms.mean, "var": normalizer.obs_rms.var,
+               "epsilon": normalizer.epsilon, "clip_obs": normalizer.clip_obs}
+    return {"format": POLICY_FORMAT, "algo": state["algo"], "obs_dim": state["obs_dim"], "act_dim": state["act_dim"],
+            "config": state["config"], "model_zip": state["model_zip"], "obs_rms": rms}
