@@ -1,6 +1,7 @@
 """End-to-end tests of the planargait command, in a subprocess as a user runs it."""
 
 import json
+import os
 import subprocess
 import sys
 
@@ -14,8 +15,10 @@ OUTPUTS = {"gait.json", "cycles.csv", "elevation_loop.png", "elevation_loop.svg"
 
 
 def run(*args, cwd=None):
+    # A pipe of 80 columns, as on CI, whatever terminal the tests are started from.
+    env = {**os.environ, "COLUMNS": "80"}
     return subprocess.run(
-        [sys.executable, "-m", "planargait.cli", *args], capture_output=True, text=True, cwd=cwd, timeout=120
+        [sys.executable, "-m", "planargait.cli", *args], capture_output=True, text=True, cwd=cwd, timeout=120, env=env
     )
 
 
@@ -127,7 +130,8 @@ def test_demo(tmp_path):
             assert (tmp_path / "demo" / name / "gait.json").is_file()
             assert (tmp_path / "demo" / name / "figures" / "motion.png").is_file()
         assert (tmp_path / "demo" / "report" / "report.html").is_file()
-        assert "paper Table 5" in result.stdout and "heel-strike ratio" in result.stdout
+        assert "paper Table 5" in result.stdout and "heel-strike ratio, left" in result.stdout
+        assert "argv[0]" not in result.stdout  # PyBullet's connect message is silenced
     else:
         for trial in ("walk1", "walk2"):
             assert {p.name for p in (tmp_path / "demo" / trial).iterdir()} == OUTPUTS

@@ -136,13 +136,14 @@ def print_comparison(folders: list[Path]) -> None:
         table.add_row(*row, style=None if index < len(views) else "dim")
     console.print(table)
     gait = Table(title="Gait", title_justify="left")
-    gait.add_column("measure")
+    gait.add_column("measure", no_wrap=True)  # 80 columns (a pipe, CI) must still show whole labels
     for view in views:
         gait.add_column(view.label, justify="right")
     keep = ("heel-strike ratio", "toe-off ratio", "flat-foot ratio", "PV1 asymmetry", "speed", "duty factor",
             "falls", "cadence", "cost of transport")
     for label, cells, better in metric_rows(views):
         if label.startswith(keep):
+            label = label.replace("PV1 asymmetry, left − right (points)", "ΔPV1 left − right")
             gait.add_row(label, *[f"[bold green]{c}[/bold green]" if better == i else c for i, c in enumerate(cells)])
     console.print(gait)
 

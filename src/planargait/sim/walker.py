@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import math
 import os
+import sys
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -32,6 +34,24 @@ _PROCESS_LOCAL = (
 _LEFT_RGBA = (0.85, 0.12, 0.12, 1.0)
 _RIGHT_RGBA = (0.25, 0.35, 0.75, 1.0)
 _TORSO_RGBA = (0.55, 0.55, 0.55, 1.0)
+
+
+@contextlib.contextmanager
+def _silenced_stdout_fd():
+    """Drop what C code writes to file descriptor 1 (PyBullet's connect prints ``argv[0]=``)."""
+    sys.stdout.flush()
+    try:
+        saved = os.dup(1)
+    except OSError:  # no real stdout to silence
+        yield
+        return
+    try:
+        with open(os.devnull, "w") as devnull:
+            os.dup2(devnull.fileno(), 1)
+            yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
 
 
 class WalkerEnv(gym.Env):
@@ -389,7 +409,8 @@ class WalkerEnv(gym.Env):
         import pybullet_data
         from pybullet_utils import bullet_client
 
-        client = bullet_client.BulletClient(connection_mode=pybullet.DIRECT)
+        with _silenced_stdout_fd():
+            client = bullet_client.BulletClient(connection_mode=pybullet.DIRECT)
         client.resetSimulation()
         client.setPhysicsEngineParameter(deterministicOverlappingPairs=1)
         client.setGravity(0, 0, -self.gravity)
