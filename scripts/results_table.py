@@ -33,6 +33,9 @@ ROWS = [
     ("speed (m/s)", lambda g: g["speed_mps"], lambda s: s["speed_mps"]),
     ("distance (m)", lambda g: g["distance_m"], lambda s: s["distance_m"]),
     ("duty factor", lambda g: g["duty_factor"], lambda s: s["duty_factor"]),
+    ("cadence (steps/min)", lambda g: g["cadence_spm"], lambda s: s["cadence_spm"]),
+    # Far from 1 when the feet land unevenly, as in a two-footed hop that meets every event target.
+    ("step-time ratio L / R", lambda g: g["symmetry"]["step_time_ratio"], lambda s: s["symmetry"]["step_time_ratio"]),
     ("cost of transport", lambda g: g["cost_of_transport"], lambda s: s["cost_of_transport"]),
 ]
 
