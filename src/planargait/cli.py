@@ -118,17 +118,23 @@ def demo(
                   f"(open {result.report})")
 
 
+# The report's row labels, shortened so that the terminal tables fit 80 columns.
+_SHORT_LABELS = {
+    "Proposed method (paper Table 5)": "paper Table 5", "Comparative method (paper Table 6)": "paper Table 6",
+    "Human, hard surface (paper Table 1)": "Table 1 hard", "Human, soft surface (paper Table 1)": "Table 1 soft",
+    "Human, bundled trial walk1 (whole trial)": "walk1 whole", "Human, bundled trial walk2 (whole trial)": "walk2 whole",
+    "PV1 asymmetry, left − right (points)": "ΔPV1 left − right",
+}
+
+
 def print_comparison(folders: list[Path]) -> None:
     """Side-by-side table of the demo's walkers and the human trial, beside the paper's values."""
     from planargait.report.document import load_view, metric_rows, pca_rows
 
     views = [load_view(folder) for folder in folders]
     header, rows = pca_rows(views)
-    short = {"Proposed method (paper Table 5)": "paper Table 5", "Comparative method (paper Table 6)": "paper Table 6",
-             "Human, hard surface (paper Table 1)": "Table 1 hard", "Human, soft surface (paper Table 1)": "Table 1 soft",
-             "Human, bundled trial walk1 (whole trial)": "walk1 whole", "Human, bundled trial walk2 (whole trial)": "walk2 whole"}
     header = ["", "L PV1", "L PV2", "L PV3", "R PV1", "R PV2", "R PV3", "ΔPV1"]
-    rows = [[short.get(row[0], row[0]), *row[1:]] for row in rows]
+    rows = [[_SHORT_LABELS.get(row[0], row[0]), *row[1:]] for row in rows]
     table = Table(title="Planar covariation (PCA contributions, %)", title_justify="left")
     for column in header:
         table.add_column(column, justify="left" if not column else "right")
@@ -143,8 +149,7 @@ def print_comparison(folders: list[Path]) -> None:
             "falls", "cadence", "cost of transport")
     for label, cells, better in metric_rows(views):
         if label.startswith(keep):
-            label = label.replace("PV1 asymmetry, left − right (points)", "ΔPV1 left − right")
-            gait.add_row(label, *[f"[bold green]{c}[/bold green]" if better == i else c for i, c in enumerate(cells)])
+            gait.add_row(_SHORT_LABELS.get(label, label), *[f"[bold green]{c}[/bold green]" if better == i else c for i, c in enumerate(cells)])
     console.print(gait)
 
 
