@@ -2,7 +2,7 @@
 
 Usage: .venv/bin/python scripts/select_checkpoint.py RUN CHECKPOINT OUT
 
-OUT gets the checkpoint's policy as policy.pt, RUN's config.toml, the metrics.csv
+OUT gets the checkpoint's policy as policy.safetensors, RUN's config.toml, the metrics.csv
 rows up to the checkpoint's step, and selected_from.txt naming RUN and the
 checkpoint, so that `planargait evaluate OUT`, scripts/results_table.py and
 scripts/ship_policy.py treat it like any finished run.
@@ -16,10 +16,8 @@ import shutil
 import sys
 from pathlib import Path
 
-import torch
-
-from planargait.atomic import atomic_path, atomic_write_text
-from planargait.learn.policy import checkpoint_policy_payload
+from planargait.atomic import atomic_write_text
+from planargait.learn import artifacts
 from planargait.learn.runs import read_checkpoint
 
 
@@ -27,8 +25,7 @@ def main(run: Path, checkpoint: Path, out: Path) -> None:
     state = read_checkpoint(checkpoint)
     steps = int(state["counters"]["env_steps"])
     out.mkdir(parents=True, exist_ok=False)
-    with atomic_path(out / "policy.pt") as tmp:
-        torch.save(checkpoint_policy_payload(state), tmp)
+    artifacts.write_policy(out / artifacts.POLICY_FILE, artifacts.checkpoint_policy_payload(state))
     shutil.copyfile(run / "config.toml", out / "config.toml")
     rows = list(csv.reader(io.StringIO((run / "metrics.csv").read_text())))
     kept = [rows[0]] + [r for r in rows[1:] if r and int(float(r[0])) <= steps]

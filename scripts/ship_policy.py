@@ -3,7 +3,7 @@
 Usage: .venv/bin/python scripts/ship_policy.py RUN NAME [--episodes 5]
 
 Evaluates RUN (deterministic, seeds 0..episodes-1, no figures) and copies its
-policy.pt, config.toml, metrics.csv and the evaluation's gait.json,
+policy.safetensors, config.toml, metrics.csv and the evaluation's gait.json,
 evaluation.json and episodes.csv into src/planargait/data/policies/NAME/.
 """
 
@@ -16,6 +16,7 @@ import tempfile
 from pathlib import Path
 
 from planargait.evaluate import evaluate
+from planargait.learn.artifacts import POLICY_FILE
 
 TARGET = Path(__file__).resolve().parent.parent / "src" / "planargait" / "data" / "policies"
 
@@ -32,7 +33,7 @@ def main() -> None:
         staging = TARGET / f".{args.name}.staging"
         shutil.rmtree(staging, ignore_errors=True)
         staging.mkdir(parents=True)
-        for name in ("policy.pt", "config.toml", "metrics.csv"):
+        for name in (POLICY_FILE, "config.toml", "metrics.csv"):
             shutil.copyfile(args.run / name, staging / name)
         for name in ("gait.json", "evaluation.json"):
             data = json.loads((result.out / name).read_text())

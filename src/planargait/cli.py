@@ -174,12 +174,12 @@ def train(
     set_: Annotated[list[str], typer.Option("--set", help="Override a setting: KEY=VALUE (dotted keys). Repeatable.")] = [],  # noqa: B006
     resume: Annotated[Path | None, typer.Option("--resume", help="Continue the run in this folder from its newest checkpoint.")] = None,
     paper_budget: Annotated[bool, typer.Option("--paper-budget", help="The paper's budget: 500,000 episodes (REINFORCE).")] = False,
-    init_from: Annotated[str | None, typer.Option("--init-from", help="PPO/SAC warm start from a policy.pt, run folder or shipped walker name.")] = None,
+    init_from: Annotated[str | None, typer.Option("--init-from", help="PPO/SAC warm start from a policy.safetensors, run folder or shipped walker name.")] = None,
 ) -> None:
     """Train a walker: the paper's REINFORCE, or PPO/SAC from Stable-Baselines3.
 
     Writes a run folder (config.toml, metrics.csv, TensorBoard events,
-    checkpoints/, policy.pt). Ctrl-C or SIGTERM writes a final checkpoint and
+    checkpoints/, policy.safetensors). Ctrl-C or SIGTERM writes a final checkpoint and
     exits cleanly; continue with --resume RUN_DIR.
     """
     from planargait.learn.config import PAPER_EPISODES, TrainConfig, apply_overrides, load_config_file
@@ -212,7 +212,7 @@ def train(
 
 @app.command()
 def evaluate(
-    policy: Annotated[str, typer.Argument(help="A run folder (its policy.pt, or its newest checkpoint while it trains), a policy.pt or a checkpoint.")],
+    policy: Annotated[str, typer.Argument(help="A run folder (its policy, or its newest checkpoint while it trains), a policy.safetensors, a checkpoint, or a shipped walker's name.")],
     episodes: Annotated[int, typer.Option(help="Episodes, reset seeds SEED, SEED+1, ...")] = 5,
     seed: Annotated[int, typer.Option(help="First reset seed.")] = 0,
     preset: Annotated[str | None, typer.Option(help="Reward preset to evaluate under (default: the training preset).")] = None,
@@ -278,6 +278,24 @@ def sweep(
     console.print(f"{len(result.rows) - len(failed)} trials finished, {len(failed)} failed; results in {result.out}")
     for row in failed:
         console.print(f"[red]failed[/red] {row['trial_id']}: {row.get('error', '')}")
+
+
+@app.command()
+def convert(
+    old: Annotated[Path, typer.Argument(help="A policy.pt, a checkpoint ckpt_*.pt, or a run or shipped-walker folder of planargait < 0.2.")],
+    new: Annotated[Path, typer.Argument(help="Where the converted file (policy.safetensors, a checkpoint) or folder goes; must not exist.")],
+    trust_pickle: Annotated[bool, typer.Option("--trust-pickle", help="Unpickle OLD, which runs any code it holds: only for a file from a source you trust.")] = False,
+) -> None:
+    """Convert pickled policy and checkpoint files of planargait < 0.2 into data-only safetensors files.
+
+    Every loader refuses the old files, since unpickling runs code; this command
+    reads them only with --trust-pickle. A folder is copied whole, its policy.pt
+    and checkpoints/ckpt_*.pt converted.
+    """
+    from planargait.learn.legacy import convert as run_conversion
+
+    files = run_conversion(old, new, trust_pickle=trust_pickle)
+    console.print(f"converted {old} into {new} ({len(files)} file{'s' if len(files) != 1 else ''})", soft_wrap=True)
 
 
 def print_evaluation(result) -> None:

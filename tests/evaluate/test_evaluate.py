@@ -43,12 +43,12 @@ def test_evaluation_writes_every_figure_and_a_video(tiny_run, tmp_path):
 
 
 def test_a_run_still_training_is_evaluated_from_its_checkpoint(tiny_run, tmp_path):
-    (tiny_run / "policy.pt").rename(tmp_path / "policy.pt")
+    (tiny_run / "policy.safetensors").rename(tmp_path / "policy.safetensors")
     try:
         result = evaluate(tiny_run, out=tmp_path / "e", episodes=1, figures=False)
         assert "checkpoints" in result.policy.source
     finally:
-        (tmp_path / "policy.pt").rename(tiny_run / "policy.pt")
+        (tmp_path / "policy.safetensors").rename(tiny_run / "policy.safetensors")
 
 
 def test_bad_input(tiny_run, tmp_path):

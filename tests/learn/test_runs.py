@@ -19,7 +19,7 @@ def test_checkpoints_are_checksummed_and_damage_falls_back(tmp_path):
     path, state = run.latest_checkpoint(warn=warnings.append)
     assert state["step"] == 20 and "damaged" in warnings[0]
     (run.checkpoints()[0]).write_bytes(b"garbage")
-    with pytest.raises(InputError, match="not a planargait checkpoint"):
+    with pytest.raises(InputError, match="not a planargait policy or checkpoint"):
         read_checkpoint(run.checkpoints()[0])
 
 

@@ -12,6 +12,12 @@ from planargait.learn.shipped import shipped_names, shipped_root
 NAMES = shipped_names()
 
 
+def test_every_walker_ships_as_data():
+    assert set(NAMES) == {"humanlike-ppo", "proposed-ppo", "comparative-ppo", "proposed-reinforce",
+                          "comparative-reinforce"}
+    assert not list(shipped_root().rglob("*.pt")) and not list(shipped_root().rglob("*.pkl"))
+
+
 def test_unknown_names_list_the_shipped_walkers():
     with pytest.raises(InputError, match="shipped walker"):
         load_policy("walking-robot")

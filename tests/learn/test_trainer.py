@@ -78,7 +78,7 @@ def test_sb3_smoke(tmp_path, algo):
     rows = _run_files_written(result.run)
     assert int(rows[-1]["env_steps"]) >= 256
     policy = load_policy(result.run.policy_path)
-    trained = policy._model.policy.state_dict()
+    trained = policy.sb3_policy.state_dict()
     assert any(not torch.equal(initial[k], trained[k]) for k in initial)
     assert policy.algo == algo and policy.act(np.zeros(22)).shape == (6,)
     assert np.all(np.abs(policy.act(np.full((5, 22), 3.0))) <= 1)
@@ -103,9 +103,9 @@ def test_mismatched_checkpoint_and_bad_policy_files(tmp_path):
     policy = load_policy(result.run.policy_path)
     with pytest.raises(InputError, match="size 22"):
         policy.act(np.zeros(17))
-    (tmp_path / "junk.pt").write_bytes(b"junk")
-    with pytest.raises(InputError, match="not a readable policy file"):
-        load_policy(tmp_path / "junk.pt")
+    (tmp_path / "junk.safetensors").write_bytes(b"junk")
+    with pytest.raises(InputError, match="not a planargait policy or checkpoint"):
+        load_policy(tmp_path / "junk.safetensors")
     with pytest.raises(InputError, match="no such policy"):
         load_policy(tmp_path / "missing.pt")
     for checkpoint in result.run.checkpoints():
@@ -191,7 +191,7 @@ def test_metrics_without_rows_is_a_clear_error(tmp_path):
     run.create(TrainConfig())
     with pytest.raises(InputError, match="no rows yet"):
         read_metrics(run.metrics_path)
-    with pytest.raises(InputError, match="neither a policy.pt nor a valid checkpoint"):
+    with pytest.raises(InputError, match="neither a policy.safetensors nor a valid checkpoint"):
         load_policy(run.path)
 
 
@@ -228,9 +228,13 @@ def test_ppo_divergence_stops_with_a_clear_error(tmp_path):
     with pytest.raises(TrainingDiverged, match="non-finite") as error:
         train(config, out=tmp_path / "run")
     assert "--resume" in str(error.value)
-    for checkpoint in RunDir(tmp_path / "run").checkpoints():
-        state = read_checkpoint(checkpoint)
-        assert state["counters"]["env_steps"] >= 0  # whatever was written is readable
+    checkpoints = RunDir(tmp_path / "run").checkpoints()
+    if not checkpoints:
+        assert "no checkpoint was written yet" in str(error.value)
+    else:  # the one it names holds finite parameters, so the resume it suggests can work
+        assert str(checkpoints[-1]) in str(error.value)
+        policy = read_checkpoint(checkpoints[-1])["sb3"]["parameters"]["policy"]
+        assert all(torch.isfinite(v).all() for v in policy.values())
 
 
 def test_warm_start_begins_from_the_source_policy_and_normaliser(tmp_path):
@@ -267,3 +271,33 @@ def test_warm_start_bad_source_is_refused_before_writing(tmp_path, change, messa
     with pytest.raises(InputError, match=message):
         train(config, out=tmp_path / "run")
     assert not (tmp_path / "run").exists()
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac"])
+def test_a_checkpoint_restores_the_whole_sb3_learner(tmp_path, algo):
+    from planargait.learn.sb3 import build_model, build_vec_env, restore_sb3_state
+
+    config = apply_overrides(TrainConfig(algo=algo, steps=192, envs=2, log_every_steps=64), TINY_SB3)
+    if algo == "sac":
+        config = apply_overrides(config, ["sac.normalize_obs=true"])
+    result = train(config, out=tmp_path / "run", quiet=True)
+    state = read_checkpoint(result.run.checkpoints()[-1])
+    venv = build_vec_env(config)
+    model = build_model(config, venv)
+    restore_sb3_state(model, venv, state)
+    saved, restored = state["sb3"]["parameters"], model.get_parameters()
+    assert set(saved) == set(restored)
+    for key, value in saved["policy"].items():
+        assert torch.equal(value, restored["policy"][key]), key
+    optimizer = "policy.optimizer" if algo == "ppo" else "actor.optimizer"
+    for index, slot in saved[optimizer]["state"].items():
+        assert all(torch.equal(v, restored[optimizer]["state"][index][k]) for k, v in slot.items())
+    assert model.num_timesteps == state["counters"]["env_steps"] >= 192
+    np.testing.assert_array_equal(venv.obs_rms.mean, state["vec_normalize"]["obs_rms"]["mean"])
+    assert venv.obs_rms.count == state["vec_normalize"]["obs_rms"]["count"] > 1
+    if algo == "sac":
+        assert torch.equal(model.log_ent_coef.detach(), state["sb3"]["log_ent_coef"])
+        filled = model.replay_buffer.pos
+        assert filled == 192 // 2 and np.count_nonzero(model.replay_buffer.observations[:filled]) > 0
+    assert torch.equal(torch.get_rng_state(), state["rng"]["torch"])
+    venv.close()

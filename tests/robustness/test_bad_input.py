@@ -44,8 +44,8 @@ CASES = [
     ("train", "NaN", ["train", "--set", "reinforce.gamma=nan"], "finite"),
     ("train", "mismatched policy and preset", ["train", "--resume", "{d}/run", "--algo", "ppo"], "algo is 'reinforce' in the run"),
     ("evaluate", "missing", ["evaluate", "{d}/missing"], "no such policy file or run folder"),
-    ("evaluate", "empty", ["evaluate", "{d}/empty_dir"], "neither a policy.pt nor a valid checkpoint"),
-    ("evaluate", "wrong format", ["evaluate", "{d}/junk.pt"], "not a readable policy file"),
+    ("evaluate", "empty", ["evaluate", "{d}/empty_dir"], "neither a policy.safetensors nor a valid checkpoint"),
+    ("evaluate", "wrong format", ["evaluate", "{d}/junk.safetensors"], "not a planargait policy or checkpoint (not a safetensors file)"),
     ("evaluate", "out of range", ["evaluate", "{d}/run", "--episodes", "0"], "--episodes must be >= 1"),
     ("evaluate", "unknown name", ["evaluate", "{d}/run", "--preset", "walk"], "unknown reward preset"),
     ("report", "missing", ["report", "{d}/missing"], "not a folder"),
@@ -60,6 +60,12 @@ CASES = [
     ("sweep", "out of range", ["sweep", "{d}/ok_sweep.toml", "--cpus", "0"], "--cpus must be >= 1"),
     ("sweep", "unreachable cluster", ["sweep", "{d}/ok_sweep.toml", "--address", "ray://127.0.0.1:9",
                                        "--out", "{d}/sweep_out"], "cannot reach the Ray cluster"),
+    ("convert", "missing", ["convert", "{d}/missing.pt", "{d}/new", "--trust-pickle"], "no such file or folder"),
+    ("convert", "untrusted", ["convert", "{d}/run", "{d}/new"], "runs any code it holds; add --trust-pickle"),
+    ("convert", "existing output", ["convert", "{d}/run", "{d}/run", "--trust-pickle"], "already exists"),
+    ("convert", "empty", ["convert", "{d}/empty_dir", "{d}/new", "--trust-pickle"], "nothing to convert"),
+    ("convert", "wrong format", ["convert", "{d}/junk.safetensors", "{d}/new", "--trust-pickle"],
+     "not a policy or checkpoint of planargait < 0.2"),
     ("demo", "unwritable output", ["demo", "--out", "/proc/planargait-demo"], "cannot write or read"),
 ]
 
@@ -83,7 +89,7 @@ def inputs(tmp_path_factory):
     (d / "wrong_type.toml").write_text('[grid]\nseed = ["zero"]\n')
     (d / "ok_sweep.toml").write_text('[base]\nalgo = "reinforce"\nepisodes = 1\n[grid]\nseed = [0]\n')
     (d / "empty_dir").mkdir()
-    (d / "junk.pt").write_bytes(b"junk")
+    (d / "junk.safetensors").write_bytes(b"junk")
     (d / "bad_gait").mkdir()
     (d / "bad_gait" / "gait.json").write_text("{not json")
     train(TrainConfig(episodes=1), out=d / "run")

@@ -82,7 +82,14 @@ def load_trajectory(path: str | Path) -> dict[str, np.ndarray]:
     try:
         with np.load(path, allow_pickle=False) as archive:
             arrays = {key: archive[key] for key in archive.files}
-    except (zipfile.BadZipFile, EOFError, OSError, ValueError) as error:
+    except ValueError as error:
+        if str(error).startswith("Object arrays"):
+            raise InputError(f"{path}: holds object arrays (pickled Python objects, which could run code), and "
+                             "planargait reads only numeric and text arrays; save the trajectory without dtype=object") from None
+        raise InputError(
+            f"{path}: not a readable .npz file ({type(error).__name__}); it may be truncated, record it again"
+        ) from None
+    except (zipfile.BadZipFile, EOFError, OSError) as error:
         raise InputError(
             f"{path}: not a readable .npz file ({type(error).__name__}); it may be truncated, record it again"
         ) from None

@@ -108,7 +108,7 @@ class TrainConfig:
     keep_checkpoints: int = _f(3, "how many checkpoints to keep")
     log_every_steps: int = _f(4096, "ppo/sac: one metrics.csv row per this many environment steps")
     torch_threads: int = _f(1, "torch threads (1 is fastest for these small MLPs)")
-    init_from: str = _f("", "ppo/sac warm start: the weights and observation normaliser of a policy.pt, run "
+    init_from: str = _f("", "ppo/sac warm start: the weights and observation normaliser of a policy.safetensors, run "
                             "folder or shipped walker name (same learner and network); counters start at 0")
     reward_weights: dict = _f({}, "reward weight overrides by term name, e.g. planar = 5.0")
     env: dict = _f({}, "other WalkerEnv arguments, e.g. planar_unit = 'deg', min_hold_steps = 3")

@@ -5,12 +5,12 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-import torch
 
 from planargait.errors import InputError
+from planargait.learn import artifacts
 from planargait.learn.config import ReinforceConfig, TrainConfig, config_from_dict
 from planargait.learn.reinforce import GaussianPolicy, NumpyActor
-from planargait.learn.runs import RunDir, read_checkpoint
+from planargait.learn.runs import RunDir
 
 
 class LoadedPolicy:
@@ -24,26 +24,39 @@ class LoadedPolicy:
     """
 
     def __init__(self, payload: dict, source: str) -> None:
+        try:
+            self._build(payload, source)
+        except InputError:
+            raise
+        except (KeyError, TypeError, ValueError, RuntimeError, AttributeError) as error:
+            # A file whose tensors do not fit the network its config describes.
+            raise InputError(f"{source}: a planargait policy file whose contents do not fit its network "
+                             f"({type(error).__name__}: {str(error).splitlines()[0][:120] if str(error) else ''}); "
+                             "train or copy it again") from None
+
+    def _build(self, payload: dict, source: str) -> None:
         self.algo = payload["algo"]
         self.obs_dim = int(payload["obs_dim"])
         self.act_dim = int(payload["act_dim"])
         self.config: TrainConfig = config_from_dict(payload["config"], source=source)
         self.source = source
-        self._obs_rms = payload.get("obs_rms")
+        self._obs_rms = _checked_stats(payload.get("obs_rms"), self.obs_dim)
         self._noise = np.random.default_rng(0)
         if self.algo == "reinforce":
             policy = GaussianPolicy(self.obs_dim, self.act_dim, ReinforceConfig(**payload["config"]["reinforce"]))
             policy.load_state_dict(payload["policy"])
             self._actor = NumpyActor(policy)
         else:
-            from planargait.learn.sb3 import load_sb3_model
+            from planargait.learn.sb3 import build_policy
 
-            self._model = load_sb3_model(self.algo, payload["model_zip"])
+            self._policy = build_policy(self.config, self.obs_dim, self.act_dim)
+            self._policy.load_state_dict(payload["policy"])
+            self._policy.set_training_mode(False)
 
     @property
-    def sb3_model(self):
-        """The Stable-Baselines3 model of a ppo/sac policy."""
-        return self._model
+    def sb3_policy(self):
+        """The Stable-Baselines3 policy module of a ppo/sac policy (actor, critic, noise)."""
+        return self._policy
 
     @property
     def obs_stats(self) -> dict | None:
@@ -71,62 +84,46 @@ class LoadedPolicy:
             mean, log_std = self._actor(batch)
             action = mean if deterministic else mean + np.exp(log_std) * self._noise.standard_normal(mean.shape)
         else:
-            action, _ = self._model.predict(batch, deterministic=deterministic)
+            action, _ = self._policy.predict(batch, deterministic=deterministic)
         action = np.clip(action, -1.0, 1.0)
         return action[0] if single else action
 
 
 def load_policy(path: str | Path) -> LoadedPolicy:
-    """A policy from a ``policy.pt``, a checkpoint, a run folder (its policy or newest
-    checkpoint), or the name of a shipped walker (``"proposed-ppo"``)."""
+    """A policy from a ``policy.safetensors``, a checkpoint, a run folder (its policy or
+    newest checkpoint), or the name of a shipped walker (``"proposed-ppo"``).
+
+    Every file is read as data (:mod:`planargait.learn.artifacts`); the pickled files of
+    planargait < 0.2 are refused with the ``planargait convert`` command that converts them.
+    """
     from planargait.learn.shipped import resolve_policy_source
 
     path = resolve_policy_source(path)
     if path.is_dir():
         run = RunDir(path)
         if run.policy_path.is_file():
-            return _from_policy_file(run.policy_path)
+            return _from_file(run.policy_path)
         found = run.latest_checkpoint()
         if found is None:
-            raise InputError(f"{path}: neither a policy.pt nor a valid checkpoint; give a run folder or a policy file")
-        return _from_checkpoint(found[1], str(found[0]))
+            raise InputError(f"{path}: neither a {artifacts.POLICY_FILE} nor a valid checkpoint; "
+                             "give a run folder or a policy file")
+        return LoadedPolicy(artifacts.checkpoint_policy_payload(found[1]), str(found[0]))
     if not path.exists():
         raise InputError(f"{path}: no such policy file or run folder; check the path")
-    if path.parent.name == "checkpoints":
-        return _from_checkpoint(read_checkpoint(path), str(path))
-    return _from_policy_file(path)
+    return _from_file(path)
 
 
-def _from_policy_file(path: Path) -> LoadedPolicy:
-    from planargait.learn.trainer import POLICY_FORMAT
-
-    try:
-        payload = torch.load(path, map_location="cpu", weights_only=False)
-    except Exception as error:  # torch raises many types for a bad file
-        raise InputError(f"{path}: not a readable policy file ({type(error).__name__}); train or copy it again") from None
-    if not isinstance(payload, dict) or payload.get("format") != POLICY_FORMAT:
-        raise InputError(f"{path}: not a planargait policy file")
-    return LoadedPolicy(payload, str(path))
+def _from_file(path: Path) -> LoadedPolicy:
+    return LoadedPolicy(artifacts.read_policy_payload(path), str(path))
 
 
-def _from_checkpoint(state: dict, source: str) -> LoadedPolicy:
-    return LoadedPolicy(checkpoint_policy_payload(state), source)
-
-
-def checkpoint_policy_payload(state: dict) -> dict:
-    """The policy-file payload (what ``policy.pt`` holds) of a training checkpoint."""
-    from planargait.learn.trainer import POLICY_FORMAT
-
-    if state["algo"] == "reinforce":
-        learner = state["learner"]
-        return {"format": POLICY_FORMAT, "algo": "reinforce", "obs_dim": state["obs_dim"], "act_dim": state["act_dim"],
-                "config": state["config"], "policy": learner["policy"], "obs_rms": learner.get("obs_rms")}
-    rms = None
-    if state.get("vec_normalize") is not None:
-        import pickle
-
-        normalizer = pickle.loads(state["vec_normalize"])
-        rms = {"mean": normalizer.obs_rms.mean, "var": normalizer.obs_rms.var,
-               "epsilon": normalizer.epsilon, "clip_obs": normalizer.clip_obs}
-    return {"format": POLICY_FORMAT, "algo": state["algo"], "obs_dim": state["obs_dim"], "act_dim": state["act_dim"],
-            "config": state["config"], "model_zip": state["model_zip"], "obs_rms": rms}
+def _checked_stats(stats: dict | None, obs_dim: int) -> dict | None:
+    """Observation statistics as float arrays of the policy's size (None without)."""
+    if stats is None:
+        return None
+    mean = np.asarray(stats["mean"], dtype=np.float64)
+    var = np.asarray(stats["var"], dtype=np.float64)
+    if mean.shape != (obs_dim,) or var.shape != (obs_dim,):
+        raise ValueError(f"observation statistics of shape {mean.shape}, {var.shape}, expected ({obs_dim},)")
+    return {"mean": mean, "var": var, "epsilon": float(stats.get("epsilon", 1e-8)),
+            "clip_obs": float(stats.get("clip_obs", 10.0))}

@@ -6,8 +6,10 @@
       config.toml        everything needed to rerun (written first, atomically)
       metrics.csv        one row per update: counters, losses, each reward term
       tb/                TensorBoard events
-      checkpoints/       ckpt_<env steps>.pt, checksummed, written atomically
-      policy.pt          the final policy, loadable by planargait.load_policy
+      checkpoints/       ckpt_<env steps>.safetensors, checksummed, written atomically
+      policy.safetensors the final policy, loadable by planargait.load_policy
+
+Checkpoints and policies are data only (:mod:`planargait.learn.artifacts`).
 
 A checkpoint records how many metrics rows existed when it was written; a
 resumed run cuts ``metrics.csv`` back to that many rows, so a kill never leaves
@@ -18,8 +20,6 @@ from __future__ import annotations
 
 import contextlib
 import csv
-import hashlib
-import io
 import math
 import os
 import signal
@@ -28,14 +28,12 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-import torch
-
-from planargait.atomic import atomic_path, atomic_write_text
+from planargait.atomic import atomic_write_text
 from planargait.errors import InputError
+from planargait.learn import artifacts
 from planargait.learn.config import TrainConfig, load_config_file
 from planargait.sim.rewards import TERM_NAMES
 
-CHECKPOINT_MAGIC = b"PLANARGAIT-CKPT-1\n"
 METRIC_COLUMNS = (
     "env_steps", "episodes", "updates", "return", "episode_length", "policy_loss", "value_loss",
     *(f"reward_{term}" for term in TERM_NAMES), "wall_time_s",
@@ -51,7 +49,8 @@ class RunDir:
         self.metrics_path = self.path / "metrics.csv"
         self.tb_path = self.path / "tb"
         self.checkpoints_path = self.path / "checkpoints"
-        self.policy_path = self.path / "policy.pt"
+        self.policy_path = self.path / artifacts.POLICY_FILE
+        self.legacy_policy_path = self.path / artifacts.LEGACY_POLICY_FILE
         self._metrics_handle = None
         self._metrics_writer = None
         # Rows this instance has written or cut to; None: not writing, read the file
@@ -132,20 +131,31 @@ class RunDir:
     # -- checkpoints -----------------------------------------------------------
 
     def save_checkpoint(self, state: dict[str, Any], step: int, keep: int) -> Path:
-        """Write ``state`` as ``checkpoints/ckpt_<step>.pt`` (checksummed, atomic); prune old ones."""
+        """Write ``state`` as ``checkpoints/ckpt_<step>.safetensors`` (checksummed, atomic); prune old ones."""
         self.sync_metrics()
-        buffer = io.BytesIO()
-        torch.save(state, buffer)
-        payload = buffer.getvalue()
-        path = self.checkpoints_path / f"ckpt_{step:012d}.pt"
-        with atomic_path(path) as tmp:
-            tmp.write_bytes(CHECKPOINT_MAGIC + hashlib.sha256(payload).hexdigest().encode() + b"\n" + payload)
+        path = artifacts.write(self.checkpoints_path / f"ckpt_{step:012d}{artifacts.CHECKPOINT_SUFFIX}", state,
+                               artifacts.CHECKPOINT_KIND)
         for old in self.checkpoints()[:-keep]:
             old.unlink(missing_ok=True)
         return path
 
     def checkpoints(self) -> list[Path]:
-        return sorted(self.checkpoints_path.glob("ckpt_*.pt")) if self.checkpoints_path.exists() else []
+        return self._glob(artifacts.CHECKPOINT_SUFFIX)
+
+    def legacy_checkpoints(self) -> list[Path]:
+        """Checkpoints in the pickle format of planargait < 0.2 (never read, only named)."""
+        return self._glob(artifacts.LEGACY_CHECKPOINT_SUFFIX)
+
+    def _glob(self, suffix: str) -> list[Path]:
+        return sorted(self.checkpoints_path.glob(f"ckpt_*{suffix}")) if self.checkpoints_path.exists() else []
+
+    def refuse_legacy(self) -> None:
+        """A run folder written before 0.2 (pickled files only) ends here, with the command that converts it."""
+        if self.legacy_policy_path.is_file() or self.legacy_checkpoints():
+            raise artifacts.LegacyFormatError(
+                f"{self.path}: a run folder in the pickle format of planargait < 0.2 (policy.pt, ckpt_*.pt), which "
+                f"could run code when opened; if you trust where it came from, convert it: "
+                f"planargait convert {self.path} NEW --trust-pickle")
 
     def latest_checkpoint(self, warn=print) -> tuple[Path, dict[str, Any]] | None:
         """The newest checkpoint that passes its checksum; damaged ones are reported and skipped."""
@@ -154,22 +164,14 @@ class RunDir:
                 return path, read_checkpoint(path)
             except InputError as error:
                 warn(f"warning: {error}; trying an older checkpoint")
+        if not self.checkpoints():
+            self.refuse_legacy()
         return None
 
 
 def read_checkpoint(path: str | Path) -> dict[str, Any]:
     """Load a checkpoint written by :meth:`RunDir.save_checkpoint`, verifying its checksum."""
-    path = Path(path)
-    try:
-        data = path.read_bytes()
-    except OSError as error:
-        raise InputError(f"{path}: cannot be read ({error.strerror})") from None
-    if not data.startswith(CHECKPOINT_MAGIC):
-        raise InputError(f"{path}: not a planargait checkpoint")
-    digest, _, payload = data[len(CHECKPOINT_MAGIC) :].partition(b"\n")
-    if hashlib.sha256(payload).hexdigest().encode() != digest:
-        raise InputError(f"{path}: checkpoint is damaged (checksum mismatch, e.g. a partial write)")
-    return torch.load(io.BytesIO(payload), map_location="cpu", weights_only=False)
+    return artifacts.read(path, artifacts.CHECKPOINT_KIND)[1]
 
 
 def _cell(value: Any) -> str:

@@ -8,9 +8,7 @@ observation stays the paper's 22 numbers.
 
 from __future__ import annotations
 
-import io
 import math
-import pickle
 from typing import Any
 
 import numpy as np
@@ -21,8 +19,10 @@ from stable_baselines3.common.logger import KVWriter, Logger
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
-from planargait.atomic import atomic_path
+from gymnasium import spaces
+
 from planargait.errors import InputError, TrainingDiverged
+from planargait.learn import artifacts
 from planargait.learn.config import TrainConfig
 from planargait.learn.runs import TERM_NAMES, RunDir
 from planargait.learn.session import TrainingSession
@@ -73,29 +73,51 @@ def build_vec_env(config: TrainConfig, n_envs: int | None = None):
     return venv
 
 
-def build_model(config: TrainConfig, venv):
+def _policy_spec(config: TrainConfig) -> tuple[Any, dict[str, Any]]:
+    """The SB3 policy class and its keyword arguments for a config (the model and a loaded
+    policy are built from the same description)."""
     if config.algo == "ppo":
         s = config.ppo
-        policy = "MlpPolicy"
+        policy: Any = PPO.policy_aliases["MlpPolicy"]
         if s.mirror_policy:
             from planargait.learn.symmetry import MirrorActorCriticPolicy
 
             policy = MirrorActorCriticPolicy
+        return policy, dict(log_std_init=s.log_std_init, ortho_init=False, activation_fn=torch.nn.ReLU,
+                            net_arch=dict(pi=list(s.net_arch), vf=list(s.net_arch)))
+    s = config.sac
+    return SAC.policy_aliases["MlpPolicy"], dict(log_std_init=s.log_std_init, net_arch=list(s.net_arch))
+
+
+def build_model(config: TrainConfig, venv):
+    policy, policy_kwargs = _policy_spec(config)
+    if config.algo == "ppo":
+        s = config.ppo
         return PPO(
             policy, venv, learning_rate=s.learning_rate, n_steps=s.n_steps, batch_size=s.batch_size,
             n_epochs=s.n_epochs, gamma=s.gamma, gae_lambda=s.gae_lambda, clip_range=linear_schedule(s.clip_range),
             ent_coef=s.ent_coef, vf_coef=s.vf_coef, max_grad_norm=s.max_grad_norm, use_sde=s.use_sde,
-            sde_sample_freq=s.sde_sample_freq, seed=config.seed, device="cpu", verbose=0,
-            policy_kwargs=dict(log_std_init=s.log_std_init, ortho_init=False, activation_fn=torch.nn.ReLU,
-                               net_arch=dict(pi=list(s.net_arch), vf=list(s.net_arch))),
+            sde_sample_freq=s.sde_sample_freq, seed=config.seed, device="cpu", verbose=0, policy_kwargs=policy_kwargs,
         )
     s = config.sac
     return SAC(
-        "MlpPolicy", venv, learning_rate=linear_schedule(s.learning_rate), buffer_size=s.buffer_size,
+        policy, venv, learning_rate=linear_schedule(s.learning_rate), buffer_size=s.buffer_size,
         batch_size=s.batch_size, gamma=s.gamma, tau=s.tau, train_freq=s.train_freq, gradient_steps=s.gradient_steps,
         learning_starts=s.learning_starts, use_sde=s.use_sde, seed=config.seed, device="cpu", verbose=0,
-        policy_kwargs=dict(log_std_init=s.log_std_init, net_arch=list(s.net_arch)),
+        policy_kwargs=policy_kwargs,
     )
+
+
+def build_policy(config: TrainConfig, obs_dim: int, act_dim: int):
+    """A fresh SB3 policy module of ``config``'s network, for loading a policy file into
+    (no environment, no algorithm, no pickle)."""
+    if config.algo not in ALGORITHMS:
+        raise InputError(f"policy of unknown algorithm {config.algo!r}")
+    policy, policy_kwargs = _policy_spec(config)
+    observation_space = spaces.Box(-np.inf, np.inf, (obs_dim,), np.float32)
+    action_space = spaces.Box(-1.0, 1.0, (act_dim,), np.float32)
+    use_sde = getattr(config, config.algo).use_sde
+    return policy(observation_space, action_space, lambda _: 0.0, use_sde=use_sde, **policy_kwargs)
 
 
 class _Capture(KVWriter):
@@ -182,20 +204,18 @@ def train_sb3(config: TrainConfig, run: RunDir, checkpoint: dict | None, init=No
     """Train or resume ``run``; ``init`` (a LoadedPolicy) warm-starts a new run's policy and normaliser."""
     from planargait.learn.trainer import TrainResult
 
-    algo_cls = ALGORITHMS[config.algo]
     venv = build_vec_env(config)
+    model = build_model(config, venv)
     if checkpoint is not None:
-        if isinstance(venv, VecNormalize) and checkpoint.get("vec_normalize") is not None:
-            stored = pickle.loads(checkpoint["vec_normalize"])
-            stored.set_venv(venv.venv)
-            venv = stored
-        model = algo_cls.load(io.BytesIO(checkpoint["model_zip"]), env=venv, device="cpu")
-        if checkpoint.get("replay_buffer") is not None:
-            model.load_replay_buffer(io.BytesIO(checkpoint["replay_buffer"]))
+        restore_sb3_state(model, venv, checkpoint)
         run.truncate_metrics(checkpoint["metrics_rows"])
         done, wall = int(checkpoint["counters"]["env_steps"]), checkpoint["wall_time_s"]
+        # The environments start new episodes from a seed of the step count: a resumed run does
+        # not replay the first episodes' resets (the episodes cut by the stop are not resumed).
+        from planargait.learn.trainer import episode_seed
+
+        venv.seed(episode_seed(config.seed, done))
     else:
-        model = build_model(config, venv)
         if init is not None:
             warm_start(model, venv, init)
         done, wall = 0, 0.0
@@ -248,7 +268,7 @@ def train_sb3(config: TrainConfig, run: RunDir, checkpoint: dict | None, init=No
 
 def warm_start(model, venv, init) -> None:
     """Copy a loaded policy's network (actor, critic, noise) and observation statistics."""
-    model.policy.load_state_dict(init.sb3_model.policy.state_dict())
+    model.policy.load_state_dict(init.sb3_policy.state_dict())
     stats = init.obs_stats
     if isinstance(venv, VecNormalize) and stats is not None:
         venv.obs_rms.mean = np.array(stats["mean"], dtype=np.float64)
@@ -257,32 +277,100 @@ def warm_start(model, venv, init) -> None:
         venv.obs_rms.count = WARM_START_OBS_COUNT
 
 
-def _model_bytes(model) -> bytes:
-    buffer = io.BytesIO()
-    model.save(buffer)
-    return buffer.getvalue()
+# -- state as data (policy and checkpoint files hold no pickle) --------------------------
 
 
 def _sb3_state(config, model, venv, callback, obs_dim, act_dim) -> dict:
+    """Everything a resume needs, as tensors, arrays and plain values."""
+    sb3: dict[str, Any] = {
+        "parameters": model.get_parameters(),  # the policy module and every optimiser
+        "num_timesteps": int(model.num_timesteps), "n_updates": int(model._n_updates),
+        "episode_num": int(model._episode_num),
+        "log_ent_coef": getattr(model, "log_ent_coef", None) if config.algo == "sac" else None,
+    }
     state = {
         "algo": config.algo, "obs_dim": obs_dim, "act_dim": act_dim,
         "counters": {"env_steps": int(model.num_timesteps), "episodes": callback.episodes, "updates": callback.updates},
-        "model_zip": _model_bytes(model),
-        "vec_normalize": _normalizer_bytes(venv),
+        "sb3": sb3,
+        "vec_normalize": normalizer_state(venv),
         "replay_buffer": None,
-        "rng": {"numpy": np.random.get_state(), "torch": torch.get_rng_state()},
+        "rng": {"numpy": np.random.get_state(legacy=False), "torch": torch.get_rng_state()},
     }
     if config.algo == "sac" and config.sac.save_replay_buffer:
-        buffer = io.BytesIO()
-        model.save_replay_buffer(buffer)
-        state["replay_buffer"] = buffer.getvalue()
+        state["replay_buffer"] = replay_buffer_state(model.replay_buffer)
     return state
 
 
-def _normalizer_bytes(venv) -> bytes | None:
+def restore_sb3_state(model, venv, state: dict) -> None:
+    """Load a checkpoint's state into a model and vector env freshly built from the run's config."""
+    sb3 = state["sb3"]
+    model.set_parameters(sb3["parameters"], exact_match=True)
+    model.num_timesteps = int(sb3["num_timesteps"])
+    model._n_updates = int(sb3["n_updates"])
+    model._episode_num = int(sb3["episode_num"])
+    if sb3.get("log_ent_coef") is not None and getattr(model, "log_ent_coef", None) is not None:
+        with torch.no_grad():
+            model.log_ent_coef.copy_(sb3["log_ent_coef"])
+    if isinstance(venv, VecNormalize) and state.get("vec_normalize") is not None:
+        load_normalizer_state(venv, state["vec_normalize"])
+    if state.get("replay_buffer") is not None and hasattr(model, "replay_buffer"):
+        load_replay_buffer_state(model.replay_buffer, state["replay_buffer"])
+    rng = state.get("rng") or {}
+    if rng.get("numpy") is not None:
+        np.random.set_state(rng["numpy"])
+    if rng.get("torch") is not None:
+        torch.set_rng_state(rng["torch"])
+
+
+def normalizer_state(venv) -> dict | None:
     if not isinstance(venv, VecNormalize):
         return None
-    return pickle.dumps(venv)  # VecNormalize pickles its statistics, not its environments
+    returns = venv.__dict__.get("returns")  # an unpickled VecNormalize has none (and no venv to ask)
+    return {
+        "obs_rms": _rms(venv.obs_rms), "ret_rms": _rms(venv.ret_rms),
+        "returns": None if returns is None else np.asarray(returns, dtype=np.float64).copy(),
+        "clip_obs": float(venv.clip_obs), "clip_reward": float(venv.clip_reward), "gamma": float(venv.gamma),
+        "epsilon": float(venv.epsilon), "norm_obs": bool(venv.norm_obs), "norm_reward": bool(venv.norm_reward),
+    }
+
+
+def load_normalizer_state(venv: VecNormalize, state: dict) -> None:
+    for name in ("obs_rms", "ret_rms"):
+        rms = getattr(venv, name)
+        rms.mean = np.asarray(state[name]["mean"], dtype=np.float64)
+        rms.var = np.asarray(state[name]["var"], dtype=np.float64)
+        rms.count = float(state[name]["count"])
+    if state.get("returns") is not None and np.shape(state["returns"]) == np.shape(venv.returns):
+        venv.returns = np.asarray(state["returns"], dtype=np.float64)
+    venv.clip_obs, venv.clip_reward = float(state["clip_obs"]), float(state["clip_reward"])
+    venv.gamma, venv.epsilon = float(state["gamma"]), float(state["epsilon"])
+
+
+def _rms(rms) -> dict:
+    return {"mean": np.asarray(rms.mean, dtype=np.float64).copy(), "var": np.asarray(rms.var, dtype=np.float64).copy(),
+            "count": float(rms.count)}
+
+
+_BUFFER_ARRAYS = ("observations", "next_observations", "actions", "rewards", "dones", "timeouts")
+
+
+def replay_buffer_state(buffer) -> dict:
+    """The filled part of a replay buffer, as arrays."""
+    filled = buffer.buffer_size if buffer.full else buffer.pos
+    arrays = {name: getattr(buffer, name)[:filled].copy() for name in _BUFFER_ARRAYS
+              if getattr(buffer, name, None) is not None}
+    return {"arrays": arrays, "pos": int(buffer.pos), "full": bool(buffer.full)}
+
+
+def load_replay_buffer_state(buffer, state: dict) -> None:
+    for name, values in state["arrays"].items():
+        if name not in _BUFFER_ARRAYS:
+            continue
+        target = getattr(buffer, name)
+        if values.shape[1:] != target.shape[1:] or len(values) > len(target):
+            raise InputError(f"checkpoint replay buffer {name} has shape {values.shape}, the run's is {target.shape}")
+        target[: len(values)] = values
+    buffer.pos, buffer.full = int(state["pos"]), bool(state["full"])
 
 
 def obs_stats(venv) -> dict | None:
@@ -293,17 +381,5 @@ def obs_stats(venv) -> dict | None:
 
 
 def save_sb3_policy(run: RunDir, config: TrainConfig, model, venv, obs_dim: int, act_dim: int) -> None:
-    from planargait.learn.trainer import POLICY_FORMAT
-
-    payload = {
-        "format": POLICY_FORMAT, "algo": config.algo, "obs_dim": obs_dim, "act_dim": act_dim,
-        "config": config.to_dict(), "model_zip": _model_bytes(model), "obs_rms": obs_stats(venv),
-    }
-    with atomic_path(run.policy_path) as tmp:
-        torch.save(payload, tmp)
-
-
-def load_sb3_model(algo: str, model_zip: bytes):
-    if algo not in ALGORITHMS:
-        raise InputError(f"policy of unknown algorithm {algo!r}")
-    return ALGORITHMS[algo].load(io.BytesIO(model_zip), device="cpu")
+    artifacts.write_policy(run.policy_path, artifacts.policy_payload(
+        config.algo, obs_dim, act_dim, config.to_dict(), model.policy.state_dict(), obs_stats(venv)))

@@ -1,7 +1,7 @@
 """Trained walkers shipped inside the package, loadable by name (``"proposed-ppo"``).
 
 Each is a folder ``planargait/data/policies/<name>/`` laid out like a run folder:
-``policy.pt``, ``config.toml`` and ``metrics.csv`` of its training, and the
+``policy.safetensors`` (data only), ``config.toml`` and ``metrics.csv`` of its training, and the
 ``gait.json`` / ``evaluation.json`` of its evaluation (5 episodes, seeds 0-4).
 ``scripts/ship_policy.py`` makes one from a run.
 """
@@ -22,11 +22,13 @@ def shipped_names() -> list[str]:
     root = shipped_root()
     if not root.is_dir():
         return []
-    return sorted(p.name for p in root.iterdir() if (p / "policy.pt").is_file())
+    from planargait.learn.artifacts import POLICY_FILE
+
+    return sorted(p.name for p in root.iterdir() if (p / POLICY_FILE).is_file())
 
 
 def looks_like_name(text: str) -> bool:
-    return "/" not in text and "\\" not in text and not text.endswith((".pt", ".npz", ".toml")) and not Path(text).exists()
+    return "/" not in text and "\\" not in text and not text.endswith((".pt", ".safetensors", ".npz", ".toml")) and not Path(text).exists()
 
 
 def resolve_policy_source(path_or_name: str | Path) -> Path:

@@ -21,8 +21,6 @@ from planargait.learn.reinforce import Episode, Reinforce
 from planargait.learn.runs import TERM_NAMES, RunDir
 from planargait.learn.session import TrainingSession
 
-POLICY_FORMAT = "planargait-policy-1"
-
 
 @dataclass
 class TrainResult:
@@ -233,12 +231,8 @@ def _row(counters: dict[str, int], episodes: list[Episode], losses: dict[str, fl
 
 
 def save_reinforce_policy(path: Path, learner: Reinforce, config: TrainConfig, obs_dim: int, act_dim: int) -> None:
-    from planargait.atomic import atomic_path
+    from planargait.learn import artifacts
 
-    payload = {
-        "format": POLICY_FORMAT, "algo": "reinforce", "obs_dim": obs_dim, "act_dim": act_dim,
-        "config": config.to_dict(), "policy": learner.policy.state_dict(),
-        "obs_rms": None if learner.obs_rms is None else learner.state_dict()["obs_rms"],
-    }
-    with atomic_path(path) as tmp:
-        torch.save(payload, tmp)
+    obs_rms = None if learner.obs_rms is None else learner.state_dict()["obs_rms"]
+    artifacts.write_policy(path, artifacts.policy_payload(
+        "reinforce", obs_dim, act_dim, config.to_dict(), learner.policy.state_dict(), obs_rms))

@@ -5,6 +5,11 @@ which case the same sweep runs on that cluster. Each trial gets one CPU and one
 torch thread by default. Results are rewritten as trials finish; a killed sweep
 restarted with ``--resume`` keeps its finished and failed trials and reruns only
 the unfinished ones (an unfinished trial continues from its run's checkpoint).
+
+A resume reads only data: ``sweep.json``, each finished trial's
+``trial_result.json``, ``results.csv`` and the runs' data-only checkpoints. Tune's
+own experiment state (pickles) is never restored; the unfinished trials run as a
+new Tune experiment beside the first.
 """
 
 from __future__ import annotations
@@ -19,6 +24,7 @@ from typing import Any
 from urllib.parse import urlparse
 
 from planargait.errors import InputError, PlanarGaitError
+from planargait.learn.runs import RunDir
 from planargait.sweep.results import flatten_gait, write_results
 from planargait.sweep.spec import SweepSpec
 
@@ -66,8 +72,7 @@ def run_trial(tune_config: dict[str, Any]) -> dict[str, Any]:
         # Finished before the sweep was killed (Tune's own state may lag behind):
         # report the stored result instead of training again.
         return json.loads(done.read_text())
-    resume = run_dir / "config.toml"
-    if resume.is_file() and any((run_dir / "checkpoints").glob("ckpt_*.pt")):
+    if RunDir(run_dir).is_run() and RunDir(run_dir).checkpoints():
         result = train(config, resume=run_dir)
     else:
         if run_dir.exists():
@@ -122,55 +127,78 @@ def run_sweep(spec: SweepSpec, out: str | Path, address: str | None = None, cpus
     """Run every trial of ``spec`` on Ray Tune; results land in ``out`` as they finish."""
     ray, tune = require_ray()
     out = Path(out).resolve()
-    experiment = out / TUNE_NAME
-    if resume and not experiment.is_dir():
+    if resume and not (out / SPEC_FILE).is_file():
         raise InputError(f"--resume {out}: no sweep was started there; run it without --resume first")
-    if not resume and experiment.exists():
+    if not resume and ((out / SPEC_FILE).exists() or (out / TUNE_NAME).exists()):
         raise InputError(f"{out} already holds a sweep; continue it with --resume or pick another --out")
-    connect(address, cpus)  # an unreachable cluster fails here, before anything is written
-    out.mkdir(parents=True, exist_ok=True)
-    _save_spec(out, spec)
     trials = [
         {"id": t.trial_id, "config": t.config.to_dict(), "run_dir": str(out / "trials" / t.trial_id),
          "episodes": spec.eval_episodes, "eval_seed": spec.eval_seed,
          "fail": bool(fail_trials and t.trial_id in fail_trials), "params": t.params}
         for t in spec.trials
     ]
-    rows: dict[str, dict[str, Any]] = {}
+    rows: dict[str, dict[str, Any]] = _stored_rows(out, spec, trials) if resume else {}
+    pending = [t for t in trials if t["id"] not in rows]
+    for trial in pending:  # a run folder of planargait < 0.2 is refused here, not deleted or unpickled
+        if not RunDir(trial["run_dir"]).checkpoints():
+            RunDir(trial["run_dir"]).refuse_legacy()
+    if pending:
+        connect(address, cpus)  # an unreachable cluster fails here, before anything is written
+    out.mkdir(parents=True, exist_ok=True)
+    _save_spec(out, spec)
     recorder = _make_callback(out, spec, rows)
     try:
-        trainable = tune.with_resources(run_trial, {"cpu": cpus_per_trial})
-        if resume:
-            tuner = tune.Tuner.restore(str(experiment), trainable=trainable, resume_unfinished=True,
-                                       resume_errored=False, restart_errored=False)
-        else:
+        if pending:
+            name = TUNE_NAME if not resume else f"{TUNE_NAME}-resume-{time.strftime('%Y%m%d-%H%M%S')}"
             tuner = tune.Tuner(
-                trainable,
-                param_space={"trial": tune.grid_search(trials)},
+                tune.with_resources(run_trial, {"cpu": cpus_per_trial}),
+                param_space={"trial": tune.grid_search(pending)},
                 tune_config=tune.TuneConfig(max_concurrent_trials=None, reuse_actors=False),
-                run_config=tune.RunConfig(name=TUNE_NAME, storage_path=str(out), verbose=0,
+                run_config=tune.RunConfig(name=name, storage_path=str(out), verbose=0,
                                           failure_config=tune.FailureConfig(max_failures=0, fail_fast=False),
                                           callbacks=[recorder]),
             )
-        if resume:
-            # A restored Tuner keeps the run settings it pickled; attach this session's
-            # callback so results are still written as trials finish.
-            internal = getattr(tuner, "_local_tuner", None)
-            if internal is not None and hasattr(internal, "_run_config"):
-                internal._run_config.callbacks = [recorder]
-        grid = tuner.fit()
-        for result in grid:
-            _record(rows, spec, result.config["trial"], result.metrics, result.error)
+            for result in tuner.fit():
+                _record(rows, spec, result.config["trial"], result.metrics, result.error)
         write_results(out, spec.swept, list(rows.values()))
     finally:
         ray.shutdown()
     return SweepResult(out, list(rows.values()))
 
 
+def _stored_rows(out: Path, spec: SweepSpec, trials: list[dict[str, Any]]) -> dict[str, dict[str, Any]]:
+    """The rows of the trials that a stopped sweep finished or failed, from its data files only."""
+    import csv
+
+    try:
+        stored = json.loads((out / SPEC_FILE).read_text())
+        stored_ids = [t["id"] for t in stored["trials"]]
+    except (ValueError, KeyError, TypeError, OSError):
+        raise InputError(f"--resume {out}: {SPEC_FILE} is damaged; start the sweep again in a new --out") from None
+    if stored_ids != [t["id"] for t in trials]:
+        raise InputError(f"--resume {out}: the sweep there has other trials than {spec.source}; "
+                         "resume it with the sweep file (and --smoke setting) it was started with")
+    rows: dict[str, dict[str, Any]] = {}
+    for trial in trials:
+        done = Path(trial["run_dir"]) / TRIAL_RESULT
+        if done.is_file():
+            try:
+                _record(rows, spec, trial, json.loads(done.read_text()), None)
+            except ValueError:
+                pass  # a damaged result: the trial runs again
+    results = out / "results.csv"
+    if results.is_file():
+        with open(results, newline="") as handle:
+            for row in csv.DictReader(handle):
+                if row.get("status") == "failed" and row.get("trial_id") in stored_ids and row["trial_id"] not in rows:
+                    rows[row["trial_id"]] = dict(row)
+    return rows
+
+
 def _save_spec(out: Path, spec: SweepSpec) -> None:
     from planargait.atomic import atomic_write_text
 
-    data = {"name": spec.name, "source": spec.source, "swept": spec.swept,
+    data = {"name": spec.name, "source": str(spec.source), "swept": spec.swept,
             "trials": [{"id": t.trial_id, "params": t.params} for t in spec.trials],
             "evaluate": {"episodes": spec.eval_episodes, "seed": spec.eval_seed},
             "written": time.strftime("%Y-%m-%d %H:%M:%S")}
