@@ -21,7 +21,7 @@ import torch
 
 from planargait.learn import TrainConfig, train
 from planargait.learn.config import PAPER_EPISODES, apply_overrides
-from planargait.learn.trainer import make_env
+from planargait.learn.environments import make_env
 
 
 def random_steps_per_s(config: TrainConfig, steps: int) -> float:

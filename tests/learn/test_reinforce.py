@@ -5,7 +5,7 @@ import torch
 
 from planargait.learn.config import ReinforceConfig
 from planargait.learn.reinforce import Reinforce, discounted_returns, reinforce_losses
-from planargait.learn.trainer import collect_episodes
+from planargait.learn.reinforce import collect_episodes
 
 
 def test_discounted_returns_of_a_4_step_episode():

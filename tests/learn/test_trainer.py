@@ -301,3 +301,28 @@ def test_a_checkpoint_restores_the_whole_sb3_learner(tmp_path, algo):
         assert filled == 192 // 2 and np.count_nonzero(model.replay_buffer.observations[:filled]) > 0
     assert torch.equal(torch.get_rng_state(), state["rng"]["torch"])
     venv.close()
+
+
+def _curve(run):
+    return [{k: v for k, v in r.items() if k != "wall_time_s"} for r in _rows(run)]
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac"])
+def test_same_seed_gives_the_same_curve_and_a_resume_is_reproducible(tmp_path, algo):
+    """What a PPO/SAC resume guarantees: the learner's whole state is restored (test above), and the
+    continuation is a function of the checkpoint (new episodes start from a seed of the step count)."""
+    def config(steps, seed=0):
+        return apply_overrides(TrainConfig(algo=algo, steps=steps, envs=2, log_every_steps=64, seed=seed), TINY_SB3)
+
+    a = train(config(256), out=tmp_path / "a", quiet=True)
+    b = train(config(256), out=tmp_path / "b", quiet=True)
+    assert _curve(a.run) == _curve(b.run) and len(_curve(a.run)) >= 3
+    other = train(config(256, seed=1), out=tmp_path / "other", quiet=True)
+    assert _curve(other.run) != _curve(a.run)
+    import shutil
+
+    shutil.copytree(a.run.path, tmp_path / "a2")
+    first = train(config(384), resume=a.run.path, quiet=True)
+    second = train(config(384), resume=tmp_path / "a2", quiet=True)
+    assert _curve(first.run) == _curve(second.run) and first.counters == second.counters
+    assert first.counters["env_steps"] >= 384

@@ -26,7 +26,7 @@ from planargait.gait.report import GaitReport, gait_report
 from planargait.gait.trajectory import load_trajectory, recording_from_trajectory
 from planargait.learn.config import TrainConfig
 from planargait.learn.policy import LoadedPolicy, load_policy
-from planargait.learn.trainer import make_env
+from planargait.learn.environments import make_env
 
 EVALUATION_FILE = "evaluation.json"
 

@@ -6,8 +6,9 @@
 """
 
 from planargait.learn.config import PPOConfig, ReinforceConfig, SACConfig, TrainConfig
+from planargait.learn.learner import Learner, TrainResult
 from planargait.learn.policy import LoadedPolicy, load_policy
-from planargait.learn.trainer import TrainResult, train
+from planargait.learn.trainer import train
 
-__all__ = ["LoadedPolicy", "PPOConfig", "ReinforceConfig", "SACConfig", "TrainConfig", "TrainResult",
+__all__ = ["Learner", "LoadedPolicy", "PPOConfig", "ReinforceConfig", "SACConfig", "TrainConfig", "TrainResult",
            "load_policy", "train"]

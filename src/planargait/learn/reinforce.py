@@ -272,3 +272,121 @@ class Reinforce:
 
 def _rms_state(rms: RunningMeanStd) -> dict:
     return {"mean": rms.mean.copy(), "var": rms.var.copy(), "count": float(rms.count)}
+
+
+# -- the learner on the walker -----------------------------------------------------------
+
+
+def collect_episodes(envs: list, learner: Reinforce, seeds: list[int]) -> list[Episode]:
+    """Run one episode in each env side by side, batching the policy over the active ones."""
+    from planargait.sim.rewards import TERM_NAMES
+
+    raw = [env.reset(seed=seed)[0] for env, seed in zip(envs, seeds)]
+    buffers = [{"raw": [], "obs": [], "act": [], "rew": [], "terms": dict.fromkeys(TERM_NAMES, 0.0)} for _ in envs]
+    active = list(range(len(envs)))
+    finished: dict[int, bool] = {}
+    while active:
+        obs_raw = np.stack([raw[i] for i in active])
+        obs_norm = learner.normalize(obs_raw)
+        actions = learner.sample(obs_norm)
+        still = []
+        for row, i in enumerate(active):
+            next_obs, reward, terminated, truncated, info = envs[i].step(np.clip(actions[row], -1.0, 1.0))
+            buffer = buffers[i]
+            buffer["raw"].append(obs_raw[row])
+            buffer["obs"].append(obs_norm[row])
+            buffer["act"].append(actions[row])
+            buffer["rew"].append(float(reward))
+            for term in TERM_NAMES:
+                buffer["terms"][term] += float(info.get(f"reward_{term}", 0.0))
+            raw[i] = next_obs
+            if terminated or truncated:
+                finished[i] = bool(terminated)
+            else:
+                still.append(i)
+        active = still
+    return [
+        Episode(obs=np.array(b["obs"], np.float32), actions=np.array(b["act"], np.float32),
+                rewards=np.array(b["rew"]), terms=b["terms"], terminated=finished[i],
+                raw_obs=np.array(b["raw"]))
+        for i, b in enumerate(buffers)
+    ]
+
+
+class ReinforceLearner:
+    """The paper's REINFORCE on the walker (a :class:`~planargait.learn.learner.Learner`): batches of
+    ``config.envs`` episodes collected side by side, one update per batch, budget in episodes."""
+
+    unit = "episodes"
+
+    def __init__(self, config, obs_dim: int, act_dim: int) -> None:
+        self.config, self.obs_dim, self.act_dim = config, obs_dim, act_dim
+        self.algorithm = Reinforce(obs_dim, act_dim, config.reinforce, config.seed)
+        self.counters = {"env_steps": 0, "episodes": 0, "updates": 0}
+
+    def learn(self, session) -> None:
+        from planargait.learn.environments import episode_seed, make_training_env
+
+        config, counters = self.config, self.counters
+        envs = [make_training_env(config) for _ in range(config.envs)]
+        try:
+            while counters["episodes"] < config.episodes and not session.stop.requested:
+                batch = min(config.envs, config.episodes - counters["episodes"])
+                seeds = [episode_seed(config.seed, counters["episodes"] + k) for k in range(batch)]
+                episodes = collect_episodes(envs[:batch], self.algorithm, seeds)
+                try:
+                    losses = self.algorithm.update(episodes)
+                except TrainingDiverged as error:
+                    raise self._diverged(session, str(error)) from None
+                counters["episodes"] += batch
+                counters["updates"] += 1
+                counters["env_steps"] += sum(e.length for e in episodes)
+                session.record(_row(counters, episodes, losses), advance=batch)
+                if session.checkpoint_due():
+                    session.save_checkpoint(self.state_dict(), counters["env_steps"])
+        finally:
+            for env in envs:
+                env.close()
+
+    def _diverged(self, session, what: str) -> TrainingDiverged:
+        """Write a final checkpoint if the learner is still valid, and say where to resume from."""
+        if self.algorithm.parameters_finite():
+            session.save_checkpoint(self.state_dict(), self.counters["env_steps"])
+        run = session.run
+        last = run.checkpoints()[-1] if run.checkpoints() else None
+        where = f"the last valid checkpoint is {last}" if last else "no checkpoint was written yet"
+        return TrainingDiverged(
+            f"training stopped: {what} at update {self.counters['updates'] + 1} (after {self.counters['episodes']} "
+            f"episodes); {where}; lower the learning rates (e.g. --set reinforce.policy_lr=...) and resume with "
+            f"--resume {run.path}"
+        )
+
+    def state_dict(self) -> dict:
+        return {"algo": "reinforce", "obs_dim": self.obs_dim, "act_dim": self.act_dim,
+                "counters": dict(self.counters), "learner": self.algorithm.state_dict()}
+
+    def load_state_dict(self, state: dict) -> None:
+        self.algorithm.load_state_dict(state["learner"])
+        self.counters = {key: int(value) for key, value in state["counters"].items()}
+
+    def policy_payload(self) -> dict:
+        from planargait.learn import artifacts
+
+        obs_rms = None if self.algorithm.obs_rms is None else self.algorithm.state_dict()["obs_rms"]
+        return artifacts.policy_payload("reinforce", self.obs_dim, self.act_dim, self.config.to_dict(),
+                                        self.algorithm.policy.state_dict(), obs_rms)
+
+    def close(self) -> None:
+        pass
+
+
+def _row(counters: dict[str, int], episodes: list[Episode], losses: dict[str, float]) -> dict:
+    from planargait.sim.rewards import TERM_NAMES
+
+    row: dict = dict(counters)
+    row["return"] = float(np.mean([e.rewards.sum() for e in episodes]))
+    row["episode_length"] = float(np.mean([e.length for e in episodes]))
+    row.update(losses)
+    for term in TERM_NAMES:
+        row[f"reward_{term}"] = float(np.mean([e.terms[term] for e in episodes]))
+    return row

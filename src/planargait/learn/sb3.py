@@ -24,8 +24,9 @@ from gymnasium import spaces
 from planargait.errors import InputError, TrainingDiverged
 from planargait.learn import artifacts
 from planargait.learn.config import TrainConfig
-from planargait.learn.runs import TERM_NAMES, RunDir
+from planargait.learn.environments import episode_seed, make_training_env
 from planargait.learn.session import TrainingSession
+from planargait.sim.rewards import TERM_NAMES
 
 ALGORITHMS = {"ppo": PPO, "sac": SAC}
 _LOSS_KEYS = {
@@ -53,8 +54,6 @@ class _EnvFactory:
         self.config, self.rank = config, rank
 
     def __call__(self):
-        from planargait.learn.trainer import make_training_env
-
         return Monitor(make_training_env(self.config))
 
 
@@ -138,13 +137,11 @@ class _Capture(KVWriter):
 class _RunCallback(BaseCallback):
     """Metrics rows, reward terms per episode, checkpoints and graceful stop for SB3 learners."""
 
-    def __init__(self, session: TrainingSession, capture: _Capture, algo: str, save) -> None:
+    def __init__(self, learner: SB3Learner, session: TrainingSession, capture: _Capture) -> None:
         super().__init__()
-        self.session, self.capture, self.algo, self.save = session, capture, algo, save
+        self.learner, self.session, self.capture = learner, session, capture
         self.term_sums: np.ndarray | None = None
         self.finished: list[dict[str, float]] = []
-        self.episodes = 0
-        self.updates = 0
         self.last_row_step = 0
         self.diverged: str | None = None
 
@@ -153,7 +150,7 @@ class _RunCallback(BaseCallback):
         self.last_row_step = self.num_timesteps
 
     def _on_rollout_end(self) -> None:
-        self.updates += 1
+        self.learner.counters["updates"] += 1
         self.check_finite()
 
     def check_finite(self) -> None:
@@ -173,22 +170,23 @@ class _RunCallback(BaseCallback):
                 record.update({f"reward_{t}": v for t, v in zip(TERM_NAMES, self.term_sums[i])})
                 self.finished.append(record)
                 self.term_sums[i] = 0.0
-                self.episodes += 1
+                self.learner.counters["episodes"] += 1
+        self.learner.counters["env_steps"] = int(self.num_timesteps)
         if self.num_timesteps - self.last_row_step >= self.session.config.log_every_steps:
             self.write_row()
         if self.diverged:
             return False
         if self.session.checkpoint_due():
-            self.save()
+            self.session.save_checkpoint(self.learner.state_dict(), self.num_timesteps)
         return not self.session.stop.requested
 
     def write_row(self) -> None:
         advance = self.num_timesteps - self.last_row_step
         if advance <= 0:
             return
-        loss_keys = _LOSS_KEYS[self.algo]
+        loss_keys = _LOSS_KEYS[self.learner.config.algo]
         row: dict[str, Any] = {
-            "env_steps": self.num_timesteps, "episodes": self.episodes, "updates": self.updates,
+            **self.learner.counters,
             "policy_loss": self.capture.values.get(loss_keys[0], math.nan),
             "value_loss": self.capture.values.get(loss_keys[1], math.nan),
         }
@@ -200,70 +198,64 @@ class _RunCallback(BaseCallback):
         self.session.record(row, advance=advance)
 
 
-def train_sb3(config: TrainConfig, run: RunDir, checkpoint: dict | None, init=None):
-    """Train or resume ``run``; ``init`` (a LoadedPolicy) warm-starts a new run's policy and normaliser."""
-    from planargait.learn.trainer import TrainResult
+class SB3Learner:
+    """Stable-Baselines3 PPO or SAC on the walker (a :class:`~planargait.learn.learner.Learner`),
+    budget in env steps; ``init`` (a LoadedPolicy) warm-starts a new run's policy and normaliser."""
 
-    venv = build_vec_env(config)
-    model = build_model(config, venv)
-    if checkpoint is not None:
-        restore_sb3_state(model, venv, checkpoint)
-        run.truncate_metrics(checkpoint["metrics_rows"])
-        done, wall = int(checkpoint["counters"]["env_steps"]), checkpoint["wall_time_s"]
-        # The environments start new episodes from a seed of the step count: a resumed run does
-        # not replay the first episodes' resets (the episodes cut by the stop are not resumed).
-        from planargait.learn.trainer import episode_seed
+    unit = "steps"
 
-        venv.seed(episode_seed(config.seed, done))
-    else:
+    def __init__(self, config: TrainConfig, obs_dim: int, act_dim: int, init=None) -> None:
+        self.config, self.obs_dim, self.act_dim = config, obs_dim, act_dim
+        self.venv = build_vec_env(config)
+        self.model = build_model(config, self.venv)
         if init is not None:
-            warm_start(model, venv, init)
-        done, wall = 0, 0.0
-    capture = _Capture()
-    model.set_logger(Logger(folder=None, output_formats=[capture]))
-    session = TrainingSession(run, config, config.steps, done, "steps", wall,
-                              tb_step=done if checkpoint else None)
-    obs_dim, act_dim = venv.observation_space.shape[0], venv.action_space.shape[0]
-    callback = _RunCallback(session, capture, config.algo, save=lambda: None)
-    if checkpoint is not None:
-        callback.episodes = int(checkpoint["counters"]["episodes"])
-        callback.updates = int(checkpoint["counters"]["updates"])
+            warm_start(self.model, self.venv, init)
+        self.counters = {"env_steps": 0, "episodes": 0, "updates": 0}
 
-    def save() -> None:
-        session.save_checkpoint(_sb3_state(config, model, venv, callback, obs_dim, act_dim), model.num_timesteps)
+    def load_state_dict(self, state: dict) -> None:
+        restore_sb3_state(self.model, self.venv, state)
+        self.counters = {key: int(value) for key, value in state["counters"].items()}
+        # New episodes start from a seed of the step count, so a resumed run does not replay the
+        # first episodes' resets (the episodes cut by the stop are not stored, so not resumed).
+        self.venv.seed(episode_seed(self.config.seed, self.counters["env_steps"]))
 
-    callback.save = save
-    try:
-        with session.stop.installed():
-            remaining = config.steps - done
-            if remaining > 0:
-                try:
-                    model.learn(total_timesteps=remaining, callback=callback, reset_num_timesteps=checkpoint is None,
-                                progress_bar=False)
-                except ValueError as error:
-                    # SB3 meets NaN/Inf (parameters, or a std that overflowed) inside its
-                    # update, where torch.distributions validates its arguments.
-                    finite = all(torch.isfinite(p).all() for p in model.policy.parameters())
-                    if finite and "invalid values" not in str(error):
-                        raise
-                    callback.diverged = "non-finite action distribution (parameters or std) during an update"
-            callback.check_finite()
-            if callback.diverged:
-                last = run.checkpoints()[-1] if run.checkpoints() else None
-                raise TrainingDiverged(
-                    f"training stopped: {callback.diverged} after {model.num_timesteps} steps; "
-                    f"{f'the last valid checkpoint is {last}' if last else 'no checkpoint was written yet'}; "
-                    f"lower the learning rate (--set {config.algo}.learning_rate=...) and resume with --resume {run.path}"
-                )
-            callback.write_row()
-        save()
-        save_sb3_policy(run, config, model, venv, obs_dim, act_dim)
-    finally:
-        session.close()
-        venv.close()
-    counters = {"env_steps": int(model.num_timesteps), "episodes": callback.episodes, "updates": callback.updates}
-    return TrainResult(run, model.num_timesteps >= config.steps, session.stop.signal_name, counters,
-                       session.checkpoint_s, session.wall_time_s)
+    def learn(self, session: TrainingSession) -> None:
+        capture = _Capture()
+        self.model.set_logger(Logger(folder=None, output_formats=[capture]))
+        callback = _RunCallback(self, session, capture)
+        remaining = self.config.steps - self.counters["env_steps"]
+        if remaining > 0:
+            try:
+                self.model.learn(total_timesteps=remaining, callback=callback,
+                                 reset_num_timesteps=self.counters["env_steps"] == 0, progress_bar=False)
+            except ValueError as error:
+                # SB3 meets NaN/Inf (parameters, or a std that overflowed) inside its
+                # update, where torch.distributions validates its arguments.
+                finite = all(torch.isfinite(p).all() for p in self.model.policy.parameters())
+                if finite and "invalid values" not in str(error):
+                    raise
+                callback.diverged = "non-finite action distribution (parameters or std) during an update"
+        callback.check_finite()
+        if callback.diverged:
+            run = session.run
+            last = run.checkpoints()[-1] if run.checkpoints() else None
+            raise TrainingDiverged(
+                f"training stopped: {callback.diverged} after {self.model.num_timesteps} steps; "
+                f"{f'the last valid checkpoint is {last}' if last else 'no checkpoint was written yet'}; "
+                f"lower the learning rate (--set {self.config.algo}.learning_rate=...) and resume with "
+                f"--resume {run.path}"
+            )
+        callback.write_row()
+
+    def state_dict(self) -> dict:
+        return _sb3_state(self.config, self.model, self.venv, self.counters, self.obs_dim, self.act_dim)
+
+    def policy_payload(self) -> dict:
+        return artifacts.policy_payload(self.config.algo, self.obs_dim, self.act_dim, self.config.to_dict(),
+                                        self.model.policy.state_dict(), obs_stats(self.venv))
+
+    def close(self) -> None:
+        self.venv.close()
 
 
 def warm_start(model, venv, init) -> None:
@@ -280,7 +272,7 @@ def warm_start(model, venv, init) -> None:
 # -- state as data (policy and checkpoint files hold no pickle) --------------------------
 
 
-def _sb3_state(config, model, venv, callback, obs_dim, act_dim) -> dict:
+def _sb3_state(config, model, venv, counters, obs_dim, act_dim) -> dict:
     """Everything a resume needs, as tensors, arrays and plain values."""
     sb3: dict[str, Any] = {
         "parameters": model.get_parameters(),  # the policy module and every optimiser
@@ -290,7 +282,7 @@ def _sb3_state(config, model, venv, callback, obs_dim, act_dim) -> dict:
     }
     state = {
         "algo": config.algo, "obs_dim": obs_dim, "act_dim": act_dim,
-        "counters": {"env_steps": int(model.num_timesteps), "episodes": callback.episodes, "updates": callback.updates},
+        "counters": {**counters, "env_steps": int(model.num_timesteps)},
         "sb3": sb3,
         "vec_normalize": normalizer_state(venv),
         "replay_buffer": None,
@@ -378,8 +370,3 @@ def obs_stats(venv) -> dict | None:
         return None
     return {"mean": venv.obs_rms.mean.copy(), "var": venv.obs_rms.var.copy(),
             "epsilon": float(venv.epsilon), "clip_obs": float(venv.clip_obs)}
-
-
-def save_sb3_policy(run: RunDir, config: TrainConfig, model, venv, obs_dim: int, act_dim: int) -> None:
-    artifacts.write_policy(run.policy_path, artifacts.policy_payload(
-        config.algo, obs_dim, act_dim, config.to_dict(), model.policy.state_dict(), obs_stats(venv)))

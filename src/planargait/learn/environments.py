@@ -1,0 +1,27 @@
+"""The walker a training config describes, and the reset seeds of its episodes."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from planargait.learn.config import TrainConfig
+
+
+def make_env(config: TrainConfig, **extra: Any):
+    """The walker for a config (reward preset, weights and env arguments)."""
+    from planargait.sim import make_env as make_walker
+
+    weights = {term: float(weight) for term, weight in config.reward_weights.items()}
+    return make_walker(reward=config.preset, reward_weights=weights, **{**config.env, **extra})
+
+
+def make_training_env(config: TrainConfig):
+    """The walker for training: without the gait sensing in ``info`` (faster) unless asked for."""
+    return make_env(config, **({} if "gait_info" in config.env else {"gait_info": False}))
+
+
+def episode_seed(seed: int, episode: int) -> int:
+    """The reset seed of episode ``episode``: a function of the counters, so resume repeats it."""
+    return int(np.random.SeedSequence([seed, episode]).generate_state(1)[0])
