@@ -1,0 +1,73 @@
+"""The shared-memory vector env gives what DummyVecEnv gives, with lean infos."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from stable_baselines3.common.monitor import Monitor
+from stable_baselines3.common.vec_env import DummyVecEnv
+
+from planargait.learn import TrainConfig
+from planargait.learn.runs import TERM_NAMES
+from planargait.learn.sb3 import _EnvFactory
+from planargait.learn.vecenv import EnvPool, SharedMemoryVecEnv
+
+
+def _factories(n: int) -> list[_EnvFactory]:
+    return [_EnvFactory(TrainConfig(algo="ppo"), rank) for rank in range(n)]
+
+
+@pytest.mark.parametrize("n_workers", [1, 2])
+def test_same_rollout_as_dummy_vec_env(n_workers):
+    n_envs, steps = 5, 400
+    dummy = DummyVecEnv(_factories(n_envs))
+    shared = SharedMemoryVecEnv(_factories(n_envs), n_workers=n_workers)
+    try:
+        assert shared.env_is_wrapped(Monitor) == [True] * n_envs
+        dummy.seed(3)
+        shared.seed(3)
+        np.testing.assert_array_equal(dummy.reset(), shared.reset())
+        rng = np.random.default_rng(0)
+        sums = np.zeros((n_envs, len(TERM_NAMES)))
+        ends = 0
+        for _ in range(steps):
+            actions = rng.uniform(-1, 1, (n_envs, 6)).astype(np.float32)
+            obs_d, rew_d, done_d, info_d = dummy.step(actions)
+            obs_s, rew_s, done_s, info_s = shared.step(actions)
+            np.testing.assert_array_equal(obs_d, obs_s)
+            np.testing.assert_allclose(rew_d, rew_s, rtol=1e-6)
+            np.testing.assert_array_equal(done_d, done_s)
+            for i in range(n_envs):
+                sums[i] += [info_d[i].get(f"reward_{t}", 0.0) for t in TERM_NAMES]
+                if not done_d[i]:
+                    assert info_s[i] == {}
+                    continue
+                ends += 1
+                np.testing.assert_array_equal(info_d[i]["terminal_observation"], info_s[i]["terminal_observation"])
+                assert info_d[i]["TimeLimit.truncated"] == info_s[i]["TimeLimit.truncated"]
+                assert info_d[i]["episode"]["r"] == pytest.approx(info_s[i]["episode"]["r"])
+                assert info_d[i]["episode"]["l"] == info_s[i]["episode"]["l"]
+                got = [info_s[i].get(f"reward_{t}", 0.0) for t in TERM_NAMES]
+                np.testing.assert_allclose(got, sums[i], rtol=1e-9, atol=1e-12)
+                sums[i] = 0.0
+        assert ends > 0  # random actions fall within 400 steps
+        assert shared.get_attr("gait_info") == [False] * n_envs
+    finally:
+        dummy.close()
+        shared.close()
+
+
+def test_pool_steps_only_active_envs_without_auto_reset():
+    pool = EnvPool(_factories(3), n_workers=2)
+    try:
+        pool.set_auto_reset(False)
+        pool.reset([0, 1, 2])
+        before = pool.obs.copy()
+        active = np.array([True, False, True])
+        pool.step(np.zeros((3, 6), np.float32), active=active)
+        np.testing.assert_array_equal(pool.obs[1], before[1])
+        assert not np.array_equal(pool.obs[0], before[0])
+        with pytest.raises(RuntimeError, match="worker failed"):
+            pool.env_method("no_such_method", (), {}, [2])
+    finally:
+        pool.close()
