@@ -17,11 +17,11 @@ def _factories(n: int) -> list[_EnvFactory]:
     return [_EnvFactory(TrainConfig(algo="ppo"), rank) for rank in range(n)]
 
 
-@pytest.mark.parametrize("n_workers", [1, 2])
-def test_same_rollout_as_dummy_vec_env(n_workers):
+@pytest.mark.parametrize(("n_workers", "main_block"), [(1, True), (2, False), (0, True)])
+def test_same_rollout_as_dummy_vec_env(n_workers, main_block):
     n_envs, steps = 5, 400
     dummy = DummyVecEnv(_factories(n_envs))
-    shared = SharedMemoryVecEnv(_factories(n_envs), n_workers=n_workers)
+    shared = SharedMemoryVecEnv(_factories(n_envs), n_workers=n_workers, main_block=main_block)
     try:
         assert shared.env_is_wrapped(Monitor) == [True] * n_envs
         dummy.seed(3)
@@ -58,7 +58,7 @@ def test_same_rollout_as_dummy_vec_env(n_workers):
 
 
 def test_pool_steps_only_active_envs_without_auto_reset():
-    pool = EnvPool(_factories(3), n_workers=2)
+    pool = EnvPool(_factories(3), n_workers=1)
     try:
         pool.set_auto_reset(False)
         pool.reset([0, 1, 2])
@@ -67,7 +67,34 @@ def test_pool_steps_only_active_envs_without_auto_reset():
         pool.step(np.zeros((3, 6), np.float32), active=active)
         np.testing.assert_array_equal(pool.obs[1], before[1])
         assert not np.array_equal(pool.obs[0], before[0])
+        assert not np.array_equal(pool.obs[2], before[2])
+        assert pool.get_attr("gait_info", [2, 0]) == [False, False]
         with pytest.raises(RuntimeError, match="worker failed"):
             pool.env_method("no_such_method", (), {}, [2])
     finally:
         pool.close()
+
+
+def test_reinforce_collection_on_a_pool_gives_the_same_episodes():
+    from planargait.learn.reinforce import Reinforce
+    from planargait.learn.trainer import collect_episodes, make_training_env
+    from planargait.learn.vecenv import collect_episodes_pool
+
+    config = TrainConfig(algo="reinforce", envs=3)
+    seeds = [11, 12, 13]
+    envs = [make_training_env(config) for _ in seeds]
+    pool = EnvPool(_factories(4), n_workers=1)
+    try:
+        expected = collect_episodes(envs, Reinforce(22, 6, config.reinforce, seed=5), seeds)
+        got = collect_episodes_pool(pool, Reinforce(22, 6, config.reinforce, seed=5), seeds)
+    finally:
+        pool.close()
+        for env in envs:
+            env.close()
+    for a, b in zip(expected, got):
+        np.testing.assert_array_equal(a.obs, b.obs)
+        np.testing.assert_array_equal(a.raw_obs, b.raw_obs)
+        np.testing.assert_array_equal(a.actions, b.actions)
+        np.testing.assert_array_equal(a.rewards, b.rewards)
+        assert a.terminated == b.terminated
+        assert a.terms == pytest.approx(b.terms, rel=1e-12, abs=1e-12)

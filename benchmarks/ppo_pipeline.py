@@ -1,0 +1,291 @@
+"""PPO env steps/s of vector-env and update settings, side by side, against the 2-core limit.
+
+The reference is the *2-core random-action limit*: 2 processes, each stepping
+one training walker (``gait_info=False``) with random actions, total steps/s;
+measured right before each candidate (the load of other processes varies). Each
+candidate then trains Stable-Baselines3 PPO (planargait's ``build_model``,
+VecNormalize and ``_RunCallback`` as in ``planargait train``) for ``--updates``
+rollouts + updates after one warm-up rollout + update, and reports:
+
+- env steps/s over the whole learn loop (collection + update), and its ratio to
+  the limit (target >= 0.4x);
+- the time split between ``collect_rollouts`` and ``train`` (the update), and
+  env steps/s during collection alone.
+
+Candidates (``--only NAME ...`` picks some; see ``CANDIDATES``): ``dummy`` is
+DummyVecEnv (the baseline, ``dummy8_zoo``: 8 envs, the Zoo's n_steps 512,
+minibatch 128, 20 epochs); ``shm1+m`` SharedMemoryVecEnv with one worker and a
+block of envs in this process, ``shm2`` with two workers (``_block``: no spin);
+``shm0`` the same vec env with no worker (DummyVecEnv with lean infos); ``gym``
+Gymnasium's AsyncVectorEnv(shared_memory=True), one process per env, behind an
+SB3 adapter; ``bB eE`` minibatch B, E epochs; ``_t2`` 2 torch threads in the update.
+
+Usage: ``python benchmarks/ppo_pipeline.py [--updates N] [--only NAME ...]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import multiprocessing as mp
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import torch
+
+from planargait.learn import TrainConfig
+from planargait.learn.config import apply_overrides
+
+
+# -- the 2-core random-action limit ---------------------------------------------
+
+
+def _random_worker(config: TrainConfig, steps: int, seed: int, barrier, results) -> None:
+    torch.set_num_threads(1)
+    from planargait.learn.trainer import make_training_env
+
+    env = make_training_env(config)
+    rng = np.random.default_rng(seed)
+    actions = rng.uniform(-1.0, 1.0, (steps, 6)).astype(np.float32)
+    env.reset(seed=seed)
+    barrier.wait()
+    start = time.perf_counter()
+    for action in actions:
+        _, _, terminated, truncated, _ = env.step(action)
+        if terminated or truncated:
+            env.reset()
+    results.put(time.perf_counter() - start)
+    env.close()
+
+
+def random_limit_steps_per_s(config: TrainConfig, steps: int, n_procs: int = 2) -> float:
+    """Total env steps/s of ``n_procs`` processes, each stepping one walker with random actions.
+
+    The processes start together (a barrier after env creation); the rate is all
+    steps over the slowest process's wall time.
+    """
+    ctx = mp.get_context("forkserver")
+    barrier, results = ctx.Barrier(n_procs), ctx.Queue()
+    procs = [ctx.Process(target=_random_worker, args=(config, steps, seed, barrier, results)) for seed in range(n_procs)]
+    for proc in procs:
+        proc.start()
+    elapsed_s = [results.get() for _ in procs]
+    for proc in procs:
+        proc.join()
+    return n_procs * steps / max(elapsed_s)
+
+
+# -- vector envs -------------------------------------------------------------------
+
+
+class GymAsyncAdapter:
+    """Gymnasium ``AsyncVectorEnv(shared_memory=True)`` as an SB3 ``VecEnv`` (for comparison only).
+
+    Gymnasium 1.x auto-resets on the *next* step (``autoreset_mode`` NEXT_STEP by
+    default); SAME_STEP is the SB3 convention, with the terminal observation in
+    ``infos["final_obs"]``.
+    """
+
+    @staticmethod
+    def build(env_fns: list[Callable[[], Any]]):
+        import gymnasium as gym
+        from stable_baselines3.common.vec_env.base_vec_env import VecEnv
+
+        class _Adapter(VecEnv):
+            def __init__(self) -> None:
+                self.venv = gym.vector.AsyncVectorEnv(
+                    env_fns, shared_memory=True, context="forkserver",
+                    autoreset_mode=gym.vector.AutoresetMode.SAME_STEP)
+                super().__init__(self.venv.num_envs, self.venv.single_observation_space,
+                                 self.venv.single_action_space)
+
+            def reset(self):
+                seeds = self._seeds if any(s is not None for s in self._seeds) else None
+                obs, _ = self.venv.reset(seed=seeds)
+                self._reset_seeds()
+                return obs
+
+            def step_async(self, actions):
+                self.venv.step_async(actions)
+
+            def step_wait(self):
+                obs, rewards, terminated, truncated, info = self.venv.step_wait()
+                dones = terminated | truncated
+                # Per-step reward terms, as _RunCallback reads them (the vector info batches them).
+                terms = [key for key in info if key.startswith("reward_")]
+                infos: list[dict] = [{key: info[key][i] for key in terms} for i in range(self.num_envs)]
+                for i in np.flatnonzero(dones):
+                    final = info["final_info"]
+                    infos[i] = {key: ({k: v[i] for k, v in value.items()} if isinstance(value, dict) else value[i])
+                                for key, value in final.items() if not key.startswith("_")}
+                    infos[i]["terminal_observation"] = info["final_obs"][i]
+                    infos[i]["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
+                return obs, rewards.astype(np.float32), dones, infos
+
+            def close(self):
+                self.venv.close()
+
+            def get_attr(self, attr_name, indices=None):
+                return list(self.venv.get_attr(attr_name))
+
+            def set_attr(self, attr_name, value, indices=None):
+                self.venv.set_attr(attr_name, value)
+
+            def env_method(self, method_name, *args, indices=None, **kwargs):
+                return list(self.venv.call(method_name, *args, **kwargs))
+
+            def env_is_wrapped(self, wrapper_class, indices=None):
+                return [True] * self.num_envs  # every env here is Monitor-wrapped
+
+        return _Adapter()
+
+
+def build_venv(config: TrainConfig, kind: str, n_envs: int, n_workers: int):
+    """The vector env of a candidate, with VecNormalize as ``planargait.learn.sb3.build_vec_env``."""
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    from planargait.learn.sb3 import _EnvFactory
+    from planargait.learn.vecenv import SharedMemoryVecEnv
+
+    factories = [_EnvFactory(config, rank) for rank in range(n_envs)]
+    if kind == "dummy":
+        venv = DummyVecEnv(factories)
+    elif kind in ("shm", "shm_block"):
+        # n_workers 0 or 1: a block of envs in this process (and one worker); 2: two workers, none here.
+        venv = SharedMemoryVecEnv(factories, n_workers=n_workers, main_block=n_workers < 2, pin=False,
+                                  spin_s=0.0 if kind == "shm_block" else 0.05)
+    elif kind == "gym":
+        venv = GymAsyncAdapter.build(factories)
+    else:
+        raise ValueError(kind)
+    venv.seed(config.seed)
+    return VecNormalize(venv, norm_obs=True, norm_reward=False, gamma=config.ppo.gamma)
+
+
+# -- PPO with timing ---------------------------------------------------------------
+
+
+@dataclass
+class _StubSession:
+    """What ``_RunCallback`` asks of a training session, doing nothing."""
+
+    config: TrainConfig
+    rows: int = 0
+    stop: Any = field(default_factory=lambda: type("Stop", (), {"requested": False})())
+
+    def record(self, row: dict, advance: int) -> None:
+        self.rows += 1
+
+    def checkpoint_due(self) -> bool:
+        return False
+
+
+@dataclass
+class Candidate:
+    name: str
+    kind: str
+    n_envs: int
+    n_workers: int = 2
+    overrides: tuple[str, ...] = ()
+    update_threads: int = 1
+
+
+@dataclass
+class Measurement:
+    steps: int
+    collect_s: float
+    train_s: float
+
+    @property
+    def steps_per_s(self) -> float:
+        return self.steps / (self.collect_s + self.train_s)
+
+    @property
+    def collect_steps_per_s(self) -> float:
+        return self.steps / self.collect_s
+
+
+def measure_ppo(candidate: Candidate, updates: int) -> Measurement:
+    """PPO env steps/s of one candidate over ``updates`` rollouts + updates (after one warm-up)."""
+    from stable_baselines3.common.logger import Logger
+
+    from planargait.learn.sb3 import _Capture, _RunCallback, build_model
+
+    config = apply_overrides(TrainConfig(algo="ppo", envs=candidate.n_envs), list(candidate.overrides))
+    venv = build_venv(config, candidate.kind, candidate.n_envs, candidate.n_workers)
+    model = build_model(config, venv)
+    capture = _Capture()
+    model.set_logger(Logger(folder=None, output_formats=[capture]))
+    timings: dict[str, list[float]] = {"collect": [], "train": []}
+    collect, train = model.collect_rollouts, model.train
+
+    def timed_collect(*args, **kwargs):
+        start = time.perf_counter()
+        result = collect(*args, **kwargs)
+        timings["collect"].append(time.perf_counter() - start)
+        return result
+
+    def timed_train():
+        threads = torch.get_num_threads()
+        torch.set_num_threads(candidate.update_threads)
+        start = time.perf_counter()
+        train()
+        timings["train"].append(time.perf_counter() - start)
+        torch.set_num_threads(threads)
+
+    model.collect_rollouts, model.train = timed_collect, timed_train
+    callback = _RunCallback(_StubSession(config), capture, "ppo", save=lambda: None)
+    rollout = config.ppo.n_steps * candidate.n_envs
+    try:
+        model.learn(total_timesteps=rollout * (updates + 1), callback=callback, progress_bar=False)
+    finally:
+        venv.close()
+    # learn collects one more rollout only if the budget is not reached: exactly updates + 1 here.
+    return Measurement(rollout * updates, sum(timings["collect"][1:]), sum(timings["train"][1:]))
+
+
+B4096E10 = ("ppo.batch_size=4096", "ppo.n_epochs=10")
+CANDIDATES = [
+    Candidate("dummy8_zoo", "dummy", 8),
+    Candidate("shm1+m_8_zoo", "shm", 8, n_workers=1),
+    Candidate("shm2_8_zoo", "shm", 8, n_workers=2),
+    Candidate("dummy16_b4096e10", "dummy", 16, overrides=B4096E10),
+    Candidate("shm0_16_b4096e10", "shm", 16, n_workers=0, overrides=B4096E10),
+    Candidate("shm1+m_16_b4096e10", "shm", 16, n_workers=1, overrides=B4096E10),
+    Candidate("shm1+m_16_b4096e10_block", "shm_block", 16, n_workers=1, overrides=B4096E10),
+    Candidate("shm2_16_b4096e10", "shm", 16, n_workers=2, overrides=B4096E10),
+    Candidate("shm2_16_b4096e10_block", "shm_block", 16, n_workers=2, overrides=B4096E10),
+    Candidate("shm1+m_16_b2048e10", "shm", 16, n_workers=1, overrides=("ppo.batch_size=2048", "ppo.n_epochs=10")),
+    Candidate("shm1+m_16_b4096e5", "shm", 16, n_workers=1, overrides=("ppo.batch_size=4096", "ppo.n_epochs=5")),
+    Candidate("dummy16_b4096e5", "dummy", 16, overrides=("ppo.batch_size=4096", "ppo.n_epochs=5")),
+    Candidate("shm0_16_b4096e5", "shm", 16, n_workers=0, overrides=("ppo.batch_size=4096", "ppo.n_epochs=5")),
+    Candidate("shm1+m_16_b4096e10_t2", "shm", 16, n_workers=1, overrides=B4096E10, update_threads=2),
+    Candidate("dummy16_b4096e10_t2", "dummy", 16, overrides=B4096E10, update_threads=2),
+    Candidate("gym16_b4096e10", "gym", 16, overrides=B4096E10),
+]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--updates", type=int, default=2, help="timed rollouts + updates per candidate")
+    parser.add_argument("--random-steps", type=int, default=4000, help="steps per process of the random limit")
+    parser.add_argument("--only", nargs="*", default=None, help="candidate names (default: all)")
+    args = parser.parse_args()
+    torch.set_num_threads(1)
+    chosen = [c for c in CANDIDATES if args.only is None or c.name in args.only]
+    base = TrainConfig(algo="ppo")
+    print(f"{'candidate':24s} {'steps/s':>8s} {'limit':>6s} {'x limit':>8s} {'collect s':>10s} {'update s':>9s} "
+          f"{'update %':>9s} {'collect steps/s':>16s}", flush=True)
+    for candidate in chosen:
+        # The limit right before each candidate: the load from other processes changes.
+        limit = random_limit_steps_per_s(base, args.random_steps)
+        m = measure_ppo(candidate, args.updates)
+        share = m.train_s / (m.collect_s + m.train_s)
+        print(f"{candidate.name:24s} {m.steps_per_s:8.0f} {limit:6.0f} {m.steps_per_s / limit:8.2f} {m.collect_s:10.2f} "
+              f"{m.train_s:9.2f} {share:9.0%} {m.collect_steps_per_s:16.0f}", flush=True)
+
+
+if __name__ == "__main__":
+    main()
