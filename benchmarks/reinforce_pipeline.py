@@ -43,12 +43,16 @@ def collect_rate(config: TrainConfig, how: str, envs: int, seconds: float) -> fl
         pool = EnvPool([_PlainFactory(config, i) for i in range(envs)], n_workers=1,
                        spin_s=0.0 if how == "pool_block" else 0.05)
     steps, batch = 0, 0
-    start = time.perf_counter()
+
+    def collect(seeds: list[int]):
+        return collect_episodes(plain, learner, seeds) if pool is None else collect_episodes_pool(pool, learner, seeds)
+
     try:
+        collect([10**6 + k for k in range(envs)])  # warm-up: the workers build their envs at the first command
+        start = time.perf_counter()
         while time.perf_counter() - start < seconds:
             seeds = [episode_seed(config.seed, batch * envs + k) for k in range(envs)]
-            episodes = (collect_episodes(plain, learner, seeds) if pool is None
-                        else collect_episodes_pool(pool, learner, seeds))
+            episodes = collect(seeds)
             steps += sum(e.length for e in episodes)
             batch += 1
         return steps / (time.perf_counter() - start)
