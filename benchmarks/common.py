@@ -6,10 +6,12 @@ settings and joint ranges), applies random torques and steps; nothing is read.
 
 from __future__ import annotations
 
+import multiprocessing as mp
 import time
 
 import numpy as np
 import pybullet
+import torch
 
 from planargait.sim import robot
 from planargait.sim.walker import WalkerEnv
@@ -42,3 +44,41 @@ def bare_seconds(steps: int = 1000, repeats: int = 3, seed: int = 0) -> float:
     """Best-of-``repeats`` wall time of ``steps`` bare control steps."""
     actions = np.random.default_rng(seed).uniform(-1, 1, size=(steps, 6))
     return min(steps / bare_loop(actions) for _ in range(repeats))
+
+
+# -- the 2-core random-action limit ---------------------------------------------
+
+
+def _random_worker(config, steps: int, seed: int, barrier, results) -> None:
+    torch.set_num_threads(1)
+    from planargait.learn.environments import make_training_env
+
+    env = make_training_env(config)
+    rng = np.random.default_rng(seed)
+    actions = rng.uniform(-1.0, 1.0, (steps, 6)).astype(np.float32)
+    env.reset(seed=seed)
+    barrier.wait()
+    start = time.perf_counter()
+    for action in actions:
+        _, _, terminated, truncated, _ = env.step(action)
+        if terminated or truncated:
+            env.reset()
+    results.put(time.perf_counter() - start)
+    env.close()
+
+
+def random_limit_steps_per_s(config, steps: int, n_procs: int = 2) -> float:
+    """Total env steps/s of ``n_procs`` processes, each stepping one walker with random actions.
+
+    The processes start together (a barrier after env creation); the rate is all
+    steps over the slowest process's wall time.
+    """
+    ctx = mp.get_context("forkserver")
+    barrier, results = ctx.Barrier(n_procs), ctx.Queue()
+    procs = [ctx.Process(target=_random_worker, args=(config, steps, seed, barrier, results)) for seed in range(n_procs)]
+    for proc in procs:
+        proc.start()
+    elapsed_s = [results.get() for _ in procs]
+    for proc in procs:
+        proc.join()
+    return n_procs * steps / max(elapsed_s)

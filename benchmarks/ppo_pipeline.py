@@ -26,7 +26,6 @@ Usage: ``python benchmarks/ppo_pipeline.py [--updates N] [--only NAME ...]``
 from __future__ import annotations
 
 import argparse
-import multiprocessing as mp
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -35,46 +34,13 @@ from typing import Any
 import numpy as np
 import torch
 
+from common import random_limit_steps_per_s
+
 from planargait.learn import TrainConfig
 from planargait.learn.config import apply_overrides
 
 
 # -- the 2-core random-action limit ---------------------------------------------
-
-
-def _random_worker(config: TrainConfig, steps: int, seed: int, barrier, results) -> None:
-    torch.set_num_threads(1)
-    from planargait.learn.trainer import make_training_env
-
-    env = make_training_env(config)
-    rng = np.random.default_rng(seed)
-    actions = rng.uniform(-1.0, 1.0, (steps, 6)).astype(np.float32)
-    env.reset(seed=seed)
-    barrier.wait()
-    start = time.perf_counter()
-    for action in actions:
-        _, _, terminated, truncated, _ = env.step(action)
-        if terminated or truncated:
-            env.reset()
-    results.put(time.perf_counter() - start)
-    env.close()
-
-
-def random_limit_steps_per_s(config: TrainConfig, steps: int, n_procs: int = 2) -> float:
-    """Total env steps/s of ``n_procs`` processes, each stepping one walker with random actions.
-
-    The processes start together (a barrier after env creation); the rate is all
-    steps over the slowest process's wall time.
-    """
-    ctx = mp.get_context("forkserver")
-    barrier, results = ctx.Barrier(n_procs), ctx.Queue()
-    procs = [ctx.Process(target=_random_worker, args=(config, steps, seed, barrier, results)) for seed in range(n_procs)]
-    for proc in procs:
-        proc.start()
-    elapsed_s = [results.get() for _ in procs]
-    for proc in procs:
-        proc.join()
-    return n_procs * steps / max(elapsed_s)
 
 
 # -- vector envs -------------------------------------------------------------------
@@ -142,7 +108,7 @@ class GymAsyncAdapter:
         return _Adapter()
 
 
-def build_venv(config: TrainConfig, kind: str, n_envs: int, n_workers: int):
+def build_venv(config: TrainConfig, kind: str, n_envs: int, n_workers: int, main_envs: int | None = None):
     """The vector env of a candidate, with VecNormalize as ``planargait.learn.sb3.build_vec_env``."""
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
@@ -155,7 +121,7 @@ def build_venv(config: TrainConfig, kind: str, n_envs: int, n_workers: int):
     elif kind in ("shm", "shm_block"):
         # n_workers 0 or 1: a block of envs in this process (and one worker); 2: two workers, none here.
         venv = SharedMemoryVecEnv(factories, n_workers=n_workers, main_block=n_workers < 2, pin=False,
-                                  spin_s=0.0 if kind == "shm_block" else 0.05)
+                                  spin_s=0.0 if kind == "shm_block" else 0.05, main_envs=main_envs)
     elif kind == "gym":
         venv = GymAsyncAdapter.build(factories)
     else:
@@ -189,6 +155,7 @@ class Candidate:
     n_envs: int
     n_workers: int = 2
     overrides: tuple[str, ...] = ()
+    main_envs: int | None = None
     update_threads: int = 1
 
 
@@ -214,7 +181,7 @@ def measure_ppo(candidate: Candidate, updates: int) -> Measurement:
     from planargait.learn.sb3 import _Capture, _RunCallback, build_model
 
     config = apply_overrides(TrainConfig(algo="ppo", envs=candidate.n_envs), list(candidate.overrides))
-    venv = build_venv(config, candidate.kind, candidate.n_envs, candidate.n_workers)
+    venv = build_venv(config, candidate.kind, candidate.n_envs, candidate.n_workers, candidate.main_envs)
     model = build_model(config, venv)
     capture = _Capture()
     model.set_logger(Logger(folder=None, output_formats=[capture]))
@@ -236,7 +203,11 @@ def measure_ppo(candidate: Candidate, updates: int) -> Measurement:
         torch.set_num_threads(threads)
 
     model.collect_rollouts, model.train = timed_collect, timed_train
-    callback = _RunCallback(_StubSession(config), capture, "ppo", save=lambda: None)
+    from types import SimpleNamespace
+
+    learner = SimpleNamespace(config=config, counters={"env_steps": 0, "episodes": 0, "updates": 0},
+                              state_dict=dict)
+    callback = _RunCallback(learner, _StubSession(config), capture)
     rollout = config.ppo.n_steps * candidate.n_envs
     try:
         model.learn(total_timesteps=rollout * (updates + 1), callback=callback, progress_bar=False)
@@ -247,6 +218,7 @@ def measure_ppo(candidate: Candidate, updates: int) -> Measurement:
 
 
 B4096E10 = ("ppo.batch_size=4096", "ppo.n_epochs=10")
+B4096E5 = ("ppo.batch_size=4096", "ppo.n_epochs=5")
 CANDIDATES = [
     Candidate("dummy8_zoo", "dummy", 8),
     Candidate("shm1+m_8_zoo", "shm", 8, n_workers=1),
@@ -256,6 +228,10 @@ CANDIDATES = [
     Candidate("shm1+m_16_b4096e10", "shm", 16, n_workers=1, overrides=B4096E10),
     Candidate("shm1+m_16_b4096e10_block", "shm_block", 16, n_workers=1, overrides=B4096E10),
     Candidate("shm2_16_b4096e10", "shm", 16, n_workers=2, overrides=B4096E10),
+    Candidate("shm1+m6_16_b4096e10", "shm", 16, n_workers=1, overrides=B4096E10, main_envs=6),
+    Candidate("shm1+m4_16_b4096e5", "shm", 16, n_workers=1, overrides=B4096E5, main_envs=4),
+    Candidate("shm1+m6_16_b4096e5", "shm", 16, n_workers=1, overrides=B4096E5, main_envs=6),
+    Candidate("shm1+m12_32_b4096e5", "shm", 32, n_workers=1, overrides=B4096E5, main_envs=12),
     Candidate("shm2_16_b4096e10_block", "shm_block", 16, n_workers=2, overrides=B4096E10),
     Candidate("shm1+m_16_b2048e10", "shm", 16, n_workers=1, overrides=("ppo.batch_size=2048", "ppo.n_epochs=10")),
     Candidate("shm1+m_16_b4096e5", "shm", 16, n_workers=1, overrides=("ppo.batch_size=4096", "ppo.n_epochs=5")),

@@ -22,7 +22,8 @@ from ppo_pipeline import random_limit_steps_per_s
 from planargait.learn import TrainConfig
 from planargait.learn.reinforce import Reinforce
 from planargait.learn.sb3 import _EnvFactory
-from planargait.learn.trainer import collect_episodes, episode_seed, make_training_env
+from planargait.learn.environments import episode_seed, make_training_env
+from planargait.learn.reinforce import collect_episodes
 from planargait.learn.vecenv import EnvPool, collect_episodes_pool
 
 

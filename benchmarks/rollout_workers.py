@@ -65,7 +65,7 @@ def run_rollout(policy, envs: list, obs: np.ndarray, n_steps: int, sde_sample_fr
 
 def _worker(conn, config: TrainConfig, k: int, first_seed: int, n_steps: int, buffers) -> None:
     torch.set_num_threads(1)
-    from planargait.learn.trainer import make_training_env
+    from planargait.learn.environments import make_training_env
 
     policy, venv = _policy(config, k)
     envs = [make_training_env(config) for _ in range(k)]
@@ -84,7 +84,7 @@ def _worker(conn, config: TrainConfig, k: int, first_seed: int, n_steps: int, bu
 
 def measure(config: TrainConfig, k: int, n_steps: int, rollouts: int) -> tuple[float, float]:
     """Collection env steps/s: (in-process with 2k envs, 2 workers of k envs each)."""
-    from planargait.learn.trainer import make_training_env
+    from planargait.learn.environments import make_training_env
 
     policy, venv = _policy(config, 2 * k)
     envs = [make_training_env(config) for _ in range(2 * k)]

@@ -326,3 +326,16 @@ def test_same_seed_gives_the_same_curve_and_a_resume_is_reproducible(tmp_path, a
     second = train(config(384), resume=tmp_path / "a2", quiet=True)
     assert _curve(first.run) == _curve(second.run) and first.counters == second.counters
     assert first.counters["env_steps"] >= 384
+
+
+def test_the_shared_memory_pipeline_learns_exactly_what_the_in_process_one_does(tmp_path):
+    """Same settings, same seed: worker processes on shared memory change the speed, not the run."""
+    base = ["ppo.n_steps=64", "ppo.batch_size=64", "ppo.n_epochs=2", "ppo.net_arch=[32, 32]"]
+    dummy = train(apply_overrides(TrainConfig(algo="ppo", steps=384, envs=4, log_every_steps=64), base),
+                  out=tmp_path / "dummy", quiet=True)
+    shared = train(apply_overrides(TrainConfig(algo="ppo", steps=384, envs=4, log_every_steps=64),
+                                   [*base, "vec_env=shared", "vec_workers=1", "vec_main_envs=1"]),
+                   out=tmp_path / "shared", quiet=True)
+    assert _curve(dummy.run) == _curve(shared.run) and len(_curve(dummy.run)) >= 5
+    obs = np.random.default_rng(0).normal(size=(3, 22))
+    np.testing.assert_array_equal(load_policy(dummy.run.path).act(obs), load_policy(shared.run.path).act(obs))

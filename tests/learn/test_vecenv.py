@@ -77,7 +77,8 @@ def test_pool_steps_only_active_envs_without_auto_reset():
 
 def test_reinforce_collection_on_a_pool_gives_the_same_episodes():
     from planargait.learn.reinforce import Reinforce
-    from planargait.learn.trainer import collect_episodes, make_training_env
+    from planargait.learn.environments import make_training_env
+    from planargait.learn.reinforce import collect_episodes
     from planargait.learn.vecenv import collect_episodes_pool
 
     config = TrainConfig(algo="reinforce", envs=3)

@@ -22,6 +22,7 @@ from typing import Any
 from planargait.errors import InputError, unknown_name
 
 ALGOS = ("reinforce", "ppo", "sac")
+VEC_ENVS = ("dummy", "subproc", "shared")
 PAPER_EPISODES = 500_000
 
 
@@ -103,7 +104,11 @@ class TrainConfig:
     episodes: int = _f(200, "reinforce budget in episodes (paper: 500000, see --paper-budget)")
     steps: int = _f(100_000, "ppo/sac budget in environment steps (the Zoo used 2e6 for PPO)")
     envs: int = _f(1, "parallel environments (reinforce: episodes per update; ppo/sac: vector env size)")
-    vec_env: str = _f("dummy", "ppo/sac vector env: dummy (in-process, best on 2 cores) or subproc")
+    vec_env: str = _f("dummy", "ppo/sac vector env: dummy (in-process), subproc (SB3, one process per env) or "
+                               "shared (planargait.learn.vecenv: vec_workers processes on shared memory, lean infos)")
+    vec_workers: int = _f(1, "vec_env = shared: worker processes (besides the block of envs stepped in this process)")
+    vec_main_envs: int = _f(0, "vec_env = shared: envs stepped in this process (0: an equal share); fewer leave it "
+                               "time for the policy and the update")
     checkpoint_every_s: float = _f(120.0, "write a checkpoint at least this often (wall seconds)")
     keep_checkpoints: int = _f(3, "how many checkpoints to keep")
     log_every_steps: int = _f(4096, "ppo/sac: one metrics.csv row per this many environment steps")
@@ -134,8 +139,13 @@ class TrainConfig:
             raise InputError("ppo.mirror_policy needs Gaussian noise per action: also --set ppo.use_sde=false")
         if self.init_from and self.algo == "reinforce":
             raise InputError("init_from (a warm start) is for ppo and sac; leave it empty for reinforce")
-        if self.vec_env not in ("dummy", "subproc"):
-            raise unknown_name("vec_env", self.vec_env, ("dummy", "subproc"))
+        if self.vec_env not in VEC_ENVS:
+            raise unknown_name("vec_env", self.vec_env, VEC_ENVS)
+        if self.vec_env == "shared" and not 0 <= self.vec_workers < self.envs:
+            raise InputError(f"vec_workers must be in 0..{self.envs - 1} (envs - 1) with vec_env = shared, "
+                             f"got {self.vec_workers}")
+        if self.vec_main_envs < 0 or self.vec_main_envs > self.envs - self.vec_workers:
+            raise InputError(f"vec_main_envs must be in 0..{self.envs - self.vec_workers}, got {self.vec_main_envs}")
         if self.reinforce.activation not in ("tanh", "relu", "elu"):
             raise unknown_name("activation", self.reinforce.activation, ("tanh", "relu", "elu"))
         if self.reinforce.loss_reduction not in ("sum", "mean"):

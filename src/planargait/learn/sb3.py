@@ -60,7 +60,15 @@ class _EnvFactory:
 def build_vec_env(config: TrainConfig, n_envs: int | None = None):
     n_envs = n_envs or config.envs
     factories = [_EnvFactory(config, rank) for rank in range(n_envs)]
-    venv = SubprocVecEnv(factories) if config.vec_env == "subproc" else DummyVecEnv(factories)
+    if config.vec_env == "shared":
+        from planargait.learn.vecenv import SharedMemoryVecEnv
+
+        venv = SharedMemoryVecEnv(factories, n_workers=config.vec_workers, main_block=True,
+                                  main_envs=config.vec_main_envs or None, torch_threads=config.torch_threads)
+    elif config.vec_env == "subproc":
+        venv = SubprocVecEnv(factories)
+    else:
+        venv = DummyVecEnv(factories)
     venv.seed(config.seed)
     settings = getattr(config, config.algo)
     if settings.normalize_obs:

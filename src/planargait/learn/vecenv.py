@@ -259,7 +259,9 @@ class EnvPool:
 
     def __init__(self, env_fns: Sequence[Callable[[], gym.Env]], n_workers: int = 1, main_block: bool = True,
                  start_method: str = "forkserver", torch_threads: int = 1, pin: bool = False,
-                 spin_s: float = 0.05) -> None:
+                 spin_s: float = 0.05, main_envs: int | None = None) -> None:
+        """``main_envs``: how many envs the block in this process steps (default: an equal share);
+        fewer than the workers' leaves this process time for the policy and the learner."""
         if start_method == "fork":
             raise ValueError("start_method 'fork' is not supported (PyBullet and torch are not fork-safe); "
                              "use 'forkserver' or 'spawn'")
@@ -287,7 +289,13 @@ class EnvPool:
         self.obs, self._actions, self.rewards, self.terminated, self.truncated, self._active = views[:6]
         self._bells, self._answers = views[6], views[7]
         self._active[:] = 1
-        bounds = np.linspace(0, n, lanes + 1).round().astype(int)
+        if main_block and main_envs is not None:
+            if not 0 < main_envs <= n - n_workers:
+                raise ValueError(f"main_envs must be in 1..{n - n_workers}, got {main_envs}")
+            rest = np.linspace(main_envs, n, n_workers + 1).round().astype(int)
+            bounds = np.concatenate([[0], rest])
+        else:
+            bounds = np.linspace(0, n, lanes + 1).round().astype(int)
         blocks = [range(a, b) for a, b in zip(bounds[:-1], bounds[1:])]
         self._main_range = blocks.pop(0) if main_block else range(0)
         self._blocks = blocks  # one per worker

@@ -1,0 +1,75 @@
+"""Make the compact, committed record of a run: the data behind every number, without checkpoints.
+
+Usage: .venv/bin/python scripts/record_run.py RUN NAME [--episodes 20 --seed 1000] [--no-evaluate]
+
+Writes results/records/NAME/:
+  config.toml               the run's full TrainConfig (preset, algo, seed, every override)
+  metrics.csv               thinned to at most 2,000 rows (evenly, always keeping the first and last)
+  evaluation/episodes.csv   from an evaluation on held-out reset seeds (default 1000-1019)
+  evaluation/gait.json      its aggregate gait report
+  pipeline.json             env steps, wall time and steps/s of the training
+
+An existing RUN/evaluation made with the same episodes and seed is reused.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import json
+import shutil
+from pathlib import Path
+
+from planargait.atomic import atomic_write_text
+
+RECORDS = Path(__file__).resolve().parent.parent / "results" / "records"
+MAX_ROWS = 2000
+
+
+def thin_metrics(text: str, max_rows: int = MAX_ROWS) -> str:
+    rows = list(csv.reader(io.StringIO(text)))
+    header, body = rows[0], [r for r in rows[1:] if r]
+    if len(body) > max_rows:
+        step = (len(body) - 1) / (max_rows - 1)
+        body = [body[round(i * step)] for i in range(max_rows)]
+    buffer = io.StringIO()
+    csv.writer(buffer, lineterminator="\n").writerows([header, *body])
+    return buffer.getvalue()
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("run", type=Path)
+    parser.add_argument("name")
+    parser.add_argument("--episodes", type=int, default=20)
+    parser.add_argument("--seed", type=int, default=1000)
+    parser.add_argument("--no-evaluate", action="store_true", help="record training only (curves, no gait)")
+    args = parser.parse_args()
+    target = RECORDS / args.name
+    target.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(args.run / "config.toml", target / "config.toml")
+    metrics = (args.run / "metrics.csv").read_text()
+    atomic_write_text(target / "metrics.csv", thin_metrics(metrics))
+    rows = list(csv.DictReader(io.StringIO(metrics)))
+    steps, wall = float(rows[-1]["env_steps"]), float(rows[-1]["wall_time_s"])
+    first_steps, first_wall = float(rows[0]["env_steps"]), float(rows[0]["wall_time_s"])
+    atomic_write_text(target / "pipeline.json", json.dumps({
+        "env_steps": steps, "wall_time_s": wall,
+        "steps_per_s": (steps - first_steps) / max(wall - first_wall, 1e-9)}, indent=2) + "\n")
+    if args.no_evaluate:
+        print(f"recorded {args.run} as {target} (training only)")
+        return
+    evaluation = args.run / f"evaluation-{args.seed}-{args.episodes}"
+    if not (evaluation / "gait.json").is_file():
+        from planargait.evaluate import evaluate
+
+        evaluate(args.run, out=evaluation, episodes=args.episodes, seed=args.seed, figures=False)
+    (target / "evaluation").mkdir(exist_ok=True)
+    for name in ("episodes.csv", "gait.json"):
+        shutil.copyfile(evaluation / name, target / "evaluation" / name)
+    print(f"recorded {args.run} as {target} (evaluated on seeds {args.seed}-{args.seed + args.episodes - 1})")
+
+
+if __name__ == "__main__":
+    main()
