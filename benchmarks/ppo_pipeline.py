@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from common import random_limit_steps_per_s
+from common import random_limit_steps_per_s, time_phases
 
 from planargait.learn import TrainConfig
 from planargait.learn.config import apply_overrides
@@ -185,24 +185,7 @@ def measure_ppo(candidate: Candidate, updates: int) -> Measurement:
     model = build_model(config, venv)
     capture = _Capture()
     model.set_logger(Logger(folder=None, output_formats=[capture]))
-    timings: dict[str, list[float]] = {"collect": [], "train": []}
-    collect, train = model.collect_rollouts, model.train
-
-    def timed_collect(*args, **kwargs):
-        start = time.perf_counter()
-        result = collect(*args, **kwargs)
-        timings["collect"].append(time.perf_counter() - start)
-        return result
-
-    def timed_train():
-        threads = torch.get_num_threads()
-        torch.set_num_threads(candidate.update_threads)
-        start = time.perf_counter()
-        train()
-        timings["train"].append(time.perf_counter() - start)
-        torch.set_num_threads(threads)
-
-    model.collect_rollouts, model.train = timed_collect, timed_train
+    timings = time_phases(model, candidate.update_threads)
     from types import SimpleNamespace
 
     learner = SimpleNamespace(config=config, counters={"env_steps": 0, "episodes": 0, "updates": 0},

@@ -13,28 +13,14 @@ Usage: ``python benchmarks/sbx_update_cost.py [--updates N] [--batch B] [--epoch
 from __future__ import annotations
 
 import argparse
-import time
 
 import torch
+from common import time_phases
 
 
 def timed_learn(model, updates: int, rollout: int) -> tuple[float, float]:
     """Seconds per ``collect_rollouts`` and per ``train`` (mean over ``updates`` after the first)."""
-    timings: dict[str, list[float]] = {"collect": [], "train": []}
-    collect, train = model.collect_rollouts, model.train
-
-    def timed_collect(*args, **kwargs):
-        start = time.perf_counter()
-        result = collect(*args, **kwargs)
-        timings["collect"].append(time.perf_counter() - start)
-        return result
-
-    def timed_train():
-        start = time.perf_counter()
-        train()
-        timings["train"].append(time.perf_counter() - start)
-
-    model.collect_rollouts, model.train = timed_collect, timed_train
+    timings = time_phases(model)
     model.learn(total_timesteps=rollout * (updates + 1), progress_bar=False)
     mean = lambda values: sum(values[1:]) / len(values[1:])  # noqa: E731
     return mean(timings["collect"]), mean(timings["train"])
