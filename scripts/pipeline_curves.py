@@ -58,7 +58,7 @@ def main() -> None:
         budget = max(c[0][-1] for c in curves)
         grid = np.linspace(budget * 0.02, budget, 200)
         interpolated = np.array([np.interp(grid, s, r) for s, r, _ in curves])
-        line = axis.plot(grid, interpolated.mean(axis=0), label=f"{label} ({len(curves)} seeds)")[0]
+        line = axis.plot(grid, interpolated.mean(axis=0), label=f"{label} ({len(curves)} seed{'s' if len(curves) != 1 else ''})")[0]
         axis.fill_between(grid, interpolated.min(axis=0), interpolated.max(axis=0), alpha=0.2, color=line.get_color())
         per_record = {}
         for name, (steps, returns, wall) in zip(names.split(","), curves):
