@@ -252,12 +252,16 @@ def checkpoint_policy_payload(state: dict[str, Any]) -> dict[str, Any]:
     if state["algo"] == "reinforce":
         policy_state, rms = state["learner"]["policy"], state["learner"].get("obs_rms")
     else:
-        policy_state, rms = state["sb3"]["parameters"]["policy"], None
-        normalizer = state.get("vec_normalize")
-        if normalizer is not None:
-            rms = {"mean": normalizer["obs_rms"]["mean"], "var": normalizer["obs_rms"]["var"],
-                   "epsilon": normalizer["epsilon"], "clip_obs": normalizer["clip_obs"]}
+        policy_state, rms = state["sb3"]["parameters"]["policy"], policy_obs_stats(state.get("vec_normalize"))
     return policy_payload(state["algo"], state["obs_dim"], state["act_dim"], state["config"], policy_state, rms)
+
+
+def policy_obs_stats(normalizer: dict[str, Any] | None) -> dict[str, Any] | None:
+    """What a policy needs of a VecNormalize state (``sb3.normalizer_state``): mean, var, epsilon, clip."""
+    if normalizer is None:
+        return None
+    return {"mean": normalizer["obs_rms"]["mean"], "var": normalizer["obs_rms"]["var"],
+            "epsilon": normalizer["epsilon"], "clip_obs": normalizer["clip_obs"]}
 
 
 def write_policy(path: str | Path, payload: dict[str, Any]) -> Path:

@@ -52,10 +52,10 @@ def _convert_folder(old: Path, new: Path) -> list[Path]:
         raise InputError(f"{old}: no policy.pt and no checkpoints/ckpt_*.pt; nothing to convert")
     staging = new.parent / f".{new.name}.converting"
     shutil.rmtree(staging, ignore_errors=True)
-    legacy = {policy, *checkpoints}
+    legacy = {p.resolve() for p in (policy, *checkpoints)}
     try:
         shutil.copytree(old, staging, ignore=lambda folder, names: [
-            n for n in names if Path(folder, n).resolve() in {p.resolve() for p in legacy}])
+            n for n in names if Path(folder, n).resolve() in legacy])
         written = []
         if policy.is_file():
             tree = convert_policy_payload(_unpickled(policy), policy)
@@ -72,6 +72,7 @@ def _convert_folder(old: Path, new: Path) -> list[Path]:
 
 
 def _unpickled(path: Path) -> Any:
+    """Unpickle a 0.1 file: called only by :func:`convert` after its ``trust_pickle`` check."""
     data = path.read_bytes()
     if data.startswith(artifacts.LEGACY_CHECKPOINT_MAGIC):
         digest, _, data = data[len(artifacts.LEGACY_CHECKPOINT_MAGIC):].partition(b"\n")

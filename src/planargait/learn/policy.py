@@ -66,9 +66,8 @@ class LoadedPolicy:
     def _normalize(self, obs: np.ndarray) -> np.ndarray:
         if self._obs_rms is None:
             return obs.astype(np.float32)
-        epsilon = self._obs_rms.get("epsilon", 1e-8)
-        clip = self._obs_rms.get("clip_obs", 10.0)
-        scaled = (obs - self._obs_rms["mean"]) / np.sqrt(self._obs_rms["var"] + epsilon)
+        clip = self._obs_rms["clip_obs"]
+        scaled = (obs - self._obs_rms["mean"]) / np.sqrt(self._obs_rms["var"] + self._obs_rms["epsilon"])
         return np.clip(scaled, -clip, clip).astype(np.float32)
 
     def act(self, obs: np.ndarray, deterministic: bool = True) -> np.ndarray:

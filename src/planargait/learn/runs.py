@@ -159,12 +159,13 @@ class RunDir:
 
     def latest_checkpoint(self, warn=print) -> tuple[Path, dict[str, Any]] | None:
         """The newest checkpoint that passes its checksum; damaged ones are reported and skipped."""
-        for path in reversed(self.checkpoints()):
+        checkpoints = self.checkpoints()
+        for path in reversed(checkpoints):
             try:
                 return path, read_checkpoint(path)
             except InputError as error:
                 warn(f"warning: {error}; trying an older checkpoint")
-        if not self.checkpoints():
+        if not checkpoints:
             self.refuse_legacy()
         return None
 

@@ -374,7 +374,4 @@ def load_replay_buffer_state(buffer, state: dict) -> None:
 
 
 def obs_stats(venv) -> dict | None:
-    if not isinstance(venv, VecNormalize):
-        return None
-    return {"mean": venv.obs_rms.mean.copy(), "var": venv.obs_rms.var.copy(),
-            "epsilon": float(venv.epsilon), "clip_obs": float(venv.clip_obs)}
+    return artifacts.policy_obs_stats(normalizer_state(venv))

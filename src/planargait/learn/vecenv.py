@@ -232,7 +232,7 @@ def _worker(conn: Connection, shared: _Shared, w: int, first: int, env_fns: Clou
                 ended = block.step()
                 reply = pickle.dumps(ended, pickle.HIGHEST_PROTOCOL) if ended else b""
             else:
-                command, data = pickle.loads(message)
+                command, data = pickle.loads(message)  # from this pool's own parent process, never a file
                 reply = pickle.dumps(block.handle(command, data), pickle.HIGHEST_PROTOCOL)
                 if command == "close":
                     conn.send_bytes(reply)

@@ -72,7 +72,8 @@ def run_trial(tune_config: dict[str, Any]) -> dict[str, Any]:
         # Finished before the sweep was killed (Tune's own state may lag behind):
         # report the stored result instead of training again.
         return json.loads(done.read_text())
-    if RunDir(run_dir).is_run() and RunDir(run_dir).checkpoints():
+    run = RunDir(run_dir)
+    if run.is_run() and run.checkpoints():
         result = train(config, resume=run_dir)
     else:
         if run_dir.exists():
@@ -140,8 +141,9 @@ def run_sweep(spec: SweepSpec, out: str | Path, address: str | None = None, cpus
     rows: dict[str, dict[str, Any]] = _stored_rows(out, spec, trials) if resume else {}
     pending = [t for t in trials if t["id"] not in rows]
     for trial in pending:  # a run folder of planargait < 0.2 is refused here, not deleted or unpickled
-        if not RunDir(trial["run_dir"]).checkpoints():
-            RunDir(trial["run_dir"]).refuse_legacy()
+        run = RunDir(trial["run_dir"])
+        if not run.checkpoints():
+            run.refuse_legacy()
     if pending:
         connect(address, cpus)  # an unreachable cluster fails here, before anything is written
     out.mkdir(parents=True, exist_ok=True)
