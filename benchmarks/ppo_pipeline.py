@@ -202,6 +202,7 @@ def measure_ppo(candidate: Candidate, updates: int) -> Measurement:
 
 B4096E10 = ("ppo.batch_size=4096", "ppo.n_epochs=10")
 B4096E5 = ("ppo.batch_size=4096", "ppo.n_epochs=5")
+N128B1024E10 = ("ppo.n_steps=128", "ppo.batch_size=1024", "ppo.n_epochs=10")
 CANDIDATES = [
     Candidate("dummy8_zoo", "dummy", 8),
     Candidate("shm1+m_8_zoo", "shm", 8, n_workers=1),
@@ -223,6 +224,13 @@ CANDIDATES = [
     Candidate("shm1+m_16_b4096e10_t2", "shm", 16, n_workers=1, overrides=B4096E10, update_threads=2),
     Candidate("dummy16_b4096e10_t2", "dummy", 16, overrides=B4096E10, update_threads=2),
     Candidate("gym16_b4096e10", "gym", 16, overrides=B4096E10),
+    Candidate("shm1+m12_32_n128b1024e10", "shm", 32, n_workers=1, overrides=N128B1024E10, main_envs=12),
+    Candidate("shm1+m12_32_n128b1024e10_t2", "shm", 32, n_workers=1, overrides=N128B1024E10, main_envs=12,
+              update_threads=2),
+    Candidate("shm1+m12_32_n128b512e5", "shm", 32, n_workers=1, main_envs=12,
+              overrides=("ppo.n_steps=128", "ppo.batch_size=512", "ppo.n_epochs=5")),
+    Candidate("shm1+m12_32_n128b1024e5", "shm", 32, n_workers=1, main_envs=12,
+              overrides=("ppo.n_steps=128", "ppo.batch_size=1024", "ppo.n_epochs=5")),
 ]
 
 

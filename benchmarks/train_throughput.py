@@ -3,12 +3,13 @@
 Prints env steps/s while training (reinforce, ppo, sac) as a ratio to a loop
 that steps the same walker with random actions, measured in the same run, and
 the wall time per 1,000 REINFORCE episodes with what the paper's 500,000 would
-cost here. Targets: reinforce >= 0.7x of one core. PPO is also given against the
+cost here. Targets: reinforce >= 0.7x of one core, with the paper's one update
+per episode and with 8 episodes per update. PPO is also given against the
 2-core random-action limit (two processes stepping the walker with random
 actions, measured in the same run): target >= 0.4x, for the Zoo settings
-(DummyVecEnv, 8 envs, minibatch 128 x 20 epochs) and for the shared-memory
-pipeline (vec_env = shared: one worker process and a block of envs here, 32 envs,
-minibatch 4096 x 5 epochs).
+(DummyVecEnv, 4 envs, minibatch 128 x 20 epochs) and for the pipeline of
+configs/humanlike_mirror_fast_ppo.toml (vec_env = shared: one worker process and
+12 of 32 envs here, rollouts of 128 steps, minibatch 512 x 5 epochs).
 
 Run on a quiet machine (pause background training: kill -STOP / -CONT):
 .venv/bin/python benchmarks/train_throughput.py [--steps N]
@@ -27,7 +28,7 @@ import torch
 from common import random_limit_steps_per_s
 
 from planargait.learn import TrainConfig, train
-from planargait.learn.config import PAPER_EPISODES, apply_overrides
+from planargait.learn.config import PAPER_EPISODES, apply_overrides, load_config_file
 from planargait.learn.environments import make_env
 
 
@@ -73,16 +74,18 @@ def main() -> None:
         reinforce_rate, counters = training_steps_per_s(
             TrainConfig(algo="reinforce", episodes=300, checkpoint_every_s=1e9), Path(tmp) / "reinforce")
         per_episode_s = counters["env_steps"] / reinforce_rate / counters["episodes"]
+        batched_rate, _ = training_steps_per_s(
+            TrainConfig(algo="reinforce", episodes=800, envs=8, checkpoint_every_s=1e9), Path(tmp) / "reinforce8")
         long_rate, _ = training_steps_per_s(
-            TrainConfig(algo="reinforce", episodes=max(args.steps // 1000, 4), envs=2, checkpoint_every_s=1e9,
+            TrainConfig(algo="reinforce", episodes=max(args.steps // 1000, 4), envs=1, checkpoint_every_s=1e9,
                         env={"terminate_when_unhealthy": False}), Path(tmp) / "reinforce_long")
         ppo_rate, _ = training_steps_per_s(
             TrainConfig(algo="ppo", steps=args.steps, envs=4, checkpoint_every_s=1e9), Path(tmp) / "ppo")
         fast = apply_overrides(
-            TrainConfig(algo="ppo", steps=4 * 512 * 32, envs=32, checkpoint_every_s=1e9),
-            ["vec_env=shared", "vec_workers=1", "vec_main_envs=12", "ppo.batch_size=4096", "ppo.n_epochs=5"])
+            load_config_file(Path(__file__).resolve().parents[1] / "configs" / "humanlike_mirror_fast_ppo.toml"),
+            [f"steps={max(args.steps, 16 * 128 * 32)}", "checkpoint_every_s=1e9"])
         fast_rate, _ = training_steps_per_s(fast, Path(tmp) / "ppo_fast")
-        two_core = random_limit_steps_per_s(base, max(args.steps // 4, 2000))
+        two_core = random_limit_steps_per_s(fast, max(args.steps // 4, 2000))
         sac = apply_overrides(TrainConfig(algo="sac", steps=args.steps // 4, envs=1, checkpoint_every_s=1e9),
                               [f"sac.learning_starts={args.steps // 16}"])
         sac_rate, _ = training_steps_per_s(sac, Path(tmp) / "sac")
@@ -90,15 +93,16 @@ def main() -> None:
     print(f"random actions, one env, 1000-step episodes:  {random_long:8.0f} steps/s")
     print(f"random actions, 2 processes (2-core limit):   {two_core:8.0f} steps/s")
     rows = (
-        ("reinforce, short episodes (early training)", reinforce_rate, random_rate, 0.7),
-        ("reinforce, 1000-step episodes (2 envs)", long_rate, random_long, 0.7),
+        ("reinforce, short episodes, 1 per update (paper)", reinforce_rate, random_rate, 0.7),
+        ("reinforce, short episodes, 8 per update", batched_rate, random_rate, 0.7),
+        ("reinforce, 1000-step episodes, 1 per update", long_rate, random_long, 0.7),
         ("ppo, Zoo settings (4 envs)", ppo_rate, random_rate, None),
         ("sac, Zoo settings", sac_rate, random_rate, None),
     )
     for name, rate, reference, target in rows:
         goal = f"(target >= {target}x)" if target else ""
         print(f"{name:45s} {rate:8.0f} steps/s = {rate / reference:5.2f}x {goal}")
-    for name, rate in (("ppo, Zoo settings (4 envs)", ppo_rate), ("ppo, shared-memory pipeline (32 envs)", fast_rate)):
+    for name, rate in (("ppo, Zoo settings (4 envs)", ppo_rate), ("ppo, fast pipeline (humanlike_mirror_fast)", fast_rate)):
         print(f"{name:45s} {rate:8.0f} steps/s = {rate / two_core:5.2f}x of the 2-core limit (target >= 0.4x)")
     mean_length = counters["env_steps"] / counters["episodes"]
     print(f"reinforce: {per_episode_s * 1000:.0f} s per 1,000 episodes at a mean episode length of "

@@ -35,21 +35,60 @@ def _f(default: Any, help: str, **kwargs: Any) -> Any:
 
 @dataclass
 class ReinforceConfig:
-    """The paper's learner: REINFORCE with a state-value baseline (SPEC 1.4)."""
+    """The paper's learner: REINFORCE with a state-value baseline (SPEC 1.4).
 
-    gamma: float = _f(0.99, "discount factor of the Monte-Carlo return G_t (not given in the paper)")
-    policy_lr: float = _f(1e-4, "RMSprop learning rate of the policy (not given in the paper)")
-    value_lr: float = _f(1e-3, "Adam learning rate of the value network (not given in the paper)")
+    The paper fixes the algorithm, the network sizes, the optimisers (RMSprop for the
+    policy, Adam for the value net), the losses (its Eqs. 13 and 15), one update per
+    episode and the 500,000-episode budget. Everything else is left open; the defaults
+    here are the settings under which the learner learns (issue 14), and
+    :data:`LEGACY_REINFORCE` holds the ones of planargait < 0.3.
+    """
+
+    gamma: float = _f(0.995, "discount factor of the Monte-Carlo return G_t (open in the paper; 0.99 before 0.3, "
+                             "under which standing still was worth less than a lunge)")
+    policy_lr: float = _f(1e-4, "RMSprop learning rate of the policy (open in the paper)")
+    value_lr: float = _f(1e-3, "Adam learning rate of the value network (open in the paper)")
     policy_hidden: list = _f([220, 114, 60], "hidden layer sizes of the policy MLP (paper: 220-114-60)")
     value_hidden: list = _f([220, 33, 5], "hidden layer sizes of the value MLP (paper: 220-33-5)")
-    activation: str = _f("tanh", "hidden activation: tanh, relu or elu (not given in the paper)")
-    log_std_min: float = _f(-5.0, "lower clamp of the state-dependent log standard deviation")
-    log_std_max: float = _f(0.5, "upper clamp of the state-dependent log standard deviation")
-    log_std_init: float = _f(-0.5, "initial log standard deviation (bias of the log-std head)")
+    activation: str = _f("tanh", "hidden activation: tanh, relu or elu (open in the paper)")
+    log_std_min: float = _f(-2.5, "lower bound of the state-dependent log standard deviation (open; -5 before 0.3)")
+    log_std_max: float = _f(0.0, "upper bound of the state-dependent log standard deviation (open; 0.5 before 0.3)")
+    log_std_init: float = _f(-0.5, "initial log standard deviation")
+    log_std_bound: str = _f("tanh", "how log std is kept in [min, max]: tanh (a smooth rescale, gradient everywhere) "
+                                    "or clamp (zero gradient outside; before 0.3)")
+    mean_squash: str = _f("tanh", "action mean through tanh, so that it cannot sit past the action bound [-1, 1] "
+                                  "(tanh), or unbounded (none; before 0.3)")
+    value_norm: bool = _f(True, "standardise the value targets with a running mean and sd of the returns, "
+                                "preserving the value net's outputs when they move (PopArt); off before 0.3")
+    value_norm_rate: float = _f(0.01, "weight of each update's returns in the running mean and sd (value_norm)")
+    value_steps: int = _f(5, "Adam steps of the value net per update, on the same episodes (1 before 0.3)")
+    bootstrap_truncation: bool = _f(True, "a time-out is not a fall: G at truncation is V(S_T), not 0 "
+                                          "(off before 0.3)")
     loss_reduction: str = _f("sum", "per-episode loss: sum over steps (the paper) or mean")
-    normalize_advantages: bool = _f(False, "standardise G_t - V(S_t) within each update (off in the paper)")
-    max_grad_norm: float = _f(0.0, "clip gradient norms to this value; 0 = no clipping (the paper)")
-    normalize_obs: bool = _f(False, "running mean/std observation normalisation (off in the paper)")
+    normalize_advantages: bool = _f(False, "standardise G_t - V(S_t) within each update (open; off)")
+    max_grad_norm: float = _f(0.0, "clip gradient norms to this value; 0 = no clipping (open; off)")
+    normalize_obs: bool = _f(False, "running mean/std observation normalisation (open; off)")
+
+
+LEGACY_REINFORCE: dict[str, Any] = {
+    "gamma": 0.99, "log_std_min": -5.0, "log_std_max": 0.5, "log_std_bound": "clamp", "mean_squash": "none",
+    "value_norm": False, "value_steps": 1, "bootstrap_truncation": False,
+}
+"""The REINFORCE settings of planargait < 0.3 (fields added in 0.3 were absent from its files)."""
+
+
+def upgrade_reinforce_section(section: dict[str, Any]) -> dict[str, Any]:
+    """A stored ``[reinforce]`` table of planargait < 0.3 with the settings it meant.
+
+    A complete table (every field of 0.2 present) without the 0.3 fields was written by
+    0.2 and trained under :data:`LEGACY_REINFORCE`; any other table is returned as it is.
+    """
+    written_by_0_2 = {"gamma", "policy_lr", "value_lr", "policy_hidden", "value_hidden", "activation",
+                      "log_std_min", "log_std_max", "log_std_init", "loss_reduction", "normalize_advantages",
+                      "max_grad_norm", "normalize_obs"}
+    if not written_by_0_2 <= set(section) or "mean_squash" in section:
+        return section
+    return {**{key: value for key, value in LEGACY_REINFORCE.items() if key not in written_by_0_2}, **section}
 
 
 @dataclass
@@ -150,6 +189,18 @@ class TrainConfig:
             raise unknown_name("activation", self.reinforce.activation, ("tanh", "relu", "elu"))
         if self.reinforce.loss_reduction not in ("sum", "mean"):
             raise unknown_name("loss_reduction", self.reinforce.loss_reduction, ("sum", "mean"))
+        if self.reinforce.log_std_bound not in ("tanh", "clamp"):
+            raise unknown_name("log_std_bound", self.reinforce.log_std_bound, ("tanh", "clamp"))
+        if self.reinforce.mean_squash not in ("tanh", "none"):
+            raise unknown_name("mean_squash", self.reinforce.mean_squash, ("tanh", "none"))
+        if not self.reinforce.log_std_min < self.reinforce.log_std_init < self.reinforce.log_std_max:
+            raise InputError(f"reinforce.log_std_init must lie strictly between log_std_min and log_std_max, got "
+                             f"{self.reinforce.log_std_init} outside ({self.reinforce.log_std_min}, "
+                             f"{self.reinforce.log_std_max})")
+        if self.reinforce.value_steps < 1:
+            raise InputError(f"reinforce.value_steps must be >= 1, got {self.reinforce.value_steps}")
+        if not 0.0 < self.reinforce.value_norm_rate <= 1.0:
+            raise InputError(f"reinforce.value_norm_rate must be in (0, 1], got {self.reinforce.value_norm_rate}")
         return self
 
     def to_dict(self) -> dict[str, Any]:
@@ -162,6 +213,8 @@ class TrainConfig:
 def config_from_dict(data: dict[str, Any], base: TrainConfig | None = None, source: str = "config") -> TrainConfig:
     """A :class:`TrainConfig` from nested ``data``; unknown keys and wrong types are errors."""
     config = base if base is not None else TrainConfig()
+    if isinstance(data.get("reinforce"), dict):
+        data = {**data, "reinforce": upgrade_reinforce_section(data["reinforce"])}
     _apply(config, data, prefix="", source=source)
     return config.validate()
 

@@ -8,7 +8,7 @@ import numpy as np
 
 from planargait.errors import InputError
 from planargait.learn import artifacts
-from planargait.learn.config import ReinforceConfig, TrainConfig, config_from_dict
+from planargait.learn.config import TrainConfig, config_from_dict
 from planargait.learn.reinforce import GaussianPolicy, NumpyActor
 from planargait.learn.runs import RunDir
 
@@ -43,7 +43,7 @@ class LoadedPolicy:
         self._obs_rms = _checked_stats(payload.get("obs_rms"), self.obs_dim)
         self._noise = np.random.default_rng(0)
         if self.algo == "reinforce":
-            policy = GaussianPolicy(self.obs_dim, self.act_dim, ReinforceConfig(**payload["config"]["reinforce"]))
+            policy = GaussianPolicy(self.obs_dim, self.act_dim, self.config.reinforce)
             policy.load_state_dict(payload["policy"])
             self._actor = NumpyActor(policy)
         else:

@@ -3,15 +3,29 @@
 Per episode, with Monte-Carlo returns ``G_t = sum_k gamma^(k-1) R_(t+k)``:
 
 - policy loss ``-sum_t log pi(A_t | S_t) (G_t - V(S_t))`` (the baseline is
-  detached), RMSprop;
-- value loss ``sum_t (V(S_t) - G_t)^2``, Adam;
+  detached), RMSprop (the paper's Eq. 13);
+- value loss ``sum_t (V(S_t) - G_t)^2``, Adam (Eq. 15);
 - both networks updated after every episode, or after a batch of ``envs``
   episodes collected side by side (their losses averaged).
 
-The policy is a diagonal Gaussian whose mean and log standard deviation both
-come from the state (heads on a shared trunk 22-220-114-60); the log std is
-clamped to ``[log_std_min, log_std_max]``. The environment receives the sampled
-action clipped to [-1, 1]; the log-probability is of the unclipped sample.
+What the paper leaves open is set so that the learner learns (issue 14), each a
+field of :class:`~planargait.learn.config.ReinforceConfig`:
+
+- a time-out is not a fall: at truncation the return is bootstrapped,
+  ``G_T = V(S_T)`` (``bootstrap_truncation``);
+- the value net learns standardised targets ``(G - mu) / sd``, with mu and sd
+  running over the returns; when they move, its last layer is rescaled so that
+  its outputs in return units stay the same (PopArt), and it takes
+  ``value_steps`` Adam steps per update;
+- the policy is a diagonal Gaussian whose mean and log standard deviation both
+  come from the state (heads on a shared trunk 22-220-114-60). The mean passes
+  through tanh (``mean_squash``), so it cannot sit past the action bound where
+  the clipped action no longer depends on it; log std is a tanh rescale into
+  ``[log_std_min, log_std_max]`` (``log_std_bound``), which has a gradient
+  everywhere, unlike a clamp.
+
+The environment receives the sampled action clipped to [-1, 1]; the
+log-probability is of the unclipped sample.
 """
 
 from __future__ import annotations
@@ -21,6 +35,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import torch
+from scipy.signal import lfilter
 from stable_baselines3.common.running_mean_std import RunningMeanStd
 from torch import nn
 
@@ -47,17 +62,37 @@ class GaussianPolicy(nn.Module):
         width = config.policy_hidden[-1]
         self.mean = nn.Linear(width, act_dim)
         self.log_std = nn.Linear(width, act_dim)
-        nn.init.zeros_(self.log_std.weight)
-        nn.init.constant_(self.log_std.bias, config.log_std_init)
-        nn.init.uniform_(self.mean.weight, -1e-3, 1e-3)
-        nn.init.zeros_(self.mean.bias)
         self.log_std_min = config.log_std_min
         self.log_std_max = config.log_std_max
+        self.log_std_bound = config.log_std_bound
+        self.mean_squash = config.mean_squash
+        nn.init.zeros_(self.log_std.weight)
+        nn.init.constant_(self.log_std.bias, self.raw_log_std(config.log_std_init))
+        nn.init.uniform_(self.mean.weight, -1e-3, 1e-3)
+        nn.init.zeros_(self.mean.bias)
+
+    def raw_log_std(self, log_std: float) -> float:
+        """The head's output that gives ``log_std`` (the inverse of :meth:`bounded_log_std`)."""
+        if self.log_std_bound == "clamp":
+            return log_std
+        return math.atanh(2.0 * (log_std - self.log_std_min) / (self.log_std_max - self.log_std_min) - 1.0)
+
+    def bounded_log_std(self, raw):
+        """``raw`` (a tensor or an array) kept in ``[log_std_min, log_std_max]``."""
+        if self.log_std_bound == "clamp":
+            return raw.clamp(self.log_std_min, self.log_std_max) if isinstance(raw, torch.Tensor) \
+                else np.clip(raw, self.log_std_min, self.log_std_max)
+        tanh = torch.tanh if isinstance(raw, torch.Tensor) else np.tanh
+        return self.log_std_min + 0.5 * (self.log_std_max - self.log_std_min) * (tanh(raw) + 1.0)
+
+    def squashed_mean(self, raw):
+        if self.mean_squash == "none":
+            return raw
+        return torch.tanh(raw) if isinstance(raw, torch.Tensor) else np.tanh(raw)
 
     def forward(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         hidden = self.trunk(obs)
-        log_std = self.log_std(hidden).clamp(self.log_std_min, self.log_std_max)
-        return self.mean(hidden), log_std
+        return self.squashed_mean(self.mean(hidden)), self.bounded_log_std(self.log_std(hidden))
 
     def distribution(self, obs: torch.Tensor) -> torch.distributions.Normal:
         mean, log_std = self(obs)
@@ -77,8 +112,53 @@ class ValueNet(nn.Module):
         self.body = nn.Sequential(mlp([obs_dim, *config.value_hidden], config.activation),
                                   nn.Linear(config.value_hidden[-1], 1))
 
+    @property
+    def output_layer(self) -> nn.Linear:
+        return self.body[-1]
+
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         return self.body(obs).squeeze(-1)
+
+
+class ReturnScale:
+    """Running mean and sd of the returns, for standardised value targets (PopArt's statistics).
+
+    Exponential averages of the first and second moment, each update's returns weighted
+    by ``rate`` and debiased while few updates have been seen, so that the scale follows
+    the returns as the policy improves. Before the first update: mean 0, sd 1. The sd
+    is at least 1 % of the mean's size, so that near-constant returns do not blow up
+    the standardised targets.
+    """
+
+    MIN_SD_FRACTION = 0.01
+
+    def __init__(self, rate: float) -> None:
+        self.rate = rate
+        self.moments = np.zeros(2)
+        self.weight = 0.0
+
+    @property
+    def mean(self) -> float:
+        return float(self.moments[0] / self.weight) if self.weight > 0 else 0.0
+
+    @property
+    def sd(self) -> float:
+        if self.weight == 0:
+            return 1.0
+        floor = self.MIN_SD_FRACTION * max(abs(self.mean), 1.0)
+        return max(math.sqrt(max(self.moments[1] / self.weight - self.mean ** 2, 0.0)), floor)
+
+    def update(self, returns: np.ndarray) -> None:
+        batch = np.array([returns.mean(), np.square(returns).mean()])
+        self.moments = (1.0 - self.rate) * self.moments + self.rate * batch
+        self.weight = (1.0 - self.rate) * self.weight + self.rate
+
+    def state_dict(self) -> dict:
+        return {"moments": self.moments.copy(), "weight": float(self.weight)}
+
+    def load_state_dict(self, state: dict) -> None:
+        self.moments = np.asarray(state["moments"], dtype=np.float64).copy()
+        self.weight = float(state["weight"])
 
 
 class NumpyActor:
@@ -97,36 +177,35 @@ class NumpyActor:
 
     def __init__(self, policy: GaussianPolicy) -> None:
         self.policy = policy
+        trunk = list(policy.trunk)
+        self._linears = [m for m in trunk if isinstance(m, nn.Linear)] + [policy.mean, policy.log_std]
+        self._activations = [self._NUMPY_ACTIVATIONS[type(m)] for m in trunk if not isinstance(m, nn.Linear)]
+        self._weights = [np.empty(tuple(m.weight.shape[::-1])) for m in self._linears]
+        self._biases = [np.empty(tuple(m.bias.shape)) for m in self._linears]
         self.sync()
 
     def sync(self) -> None:
-        layers = []
-        for module in self.policy.trunk:
-            if isinstance(module, nn.Linear):
-                layers.append([module.weight.detach().double().numpy().T.copy(), module.bias.detach().double().numpy().copy(), None])
-            else:
-                layers[-1][2] = self._NUMPY_ACTIVATIONS[type(module)]
-        self.layers = layers
-        self.mean = (self.policy.mean.weight.detach().double().numpy().T.copy(), self.policy.mean.bias.detach().double().numpy().copy())
-        self.log_std = (self.policy.log_std.weight.detach().double().numpy().T.copy(), self.policy.log_std.bias.detach().double().numpy().copy())
+        for module, weight, bias in zip(self._linears, self._weights, self._biases):
+            np.copyto(weight, module.weight.detach().numpy().T)
+            np.copyto(bias, module.bias.detach().numpy())
 
     def __call__(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         hidden = np.asarray(obs, dtype=np.float64)
-        for weight, bias, activation in self.layers:
+        for weight, bias, activation in zip(self._weights, self._biases, self._activations):
             hidden = activation(hidden @ weight + bias)
-        mean = hidden @ self.mean[0] + self.mean[1]
-        log_std = np.clip(hidden @ self.log_std[0] + self.log_std[1], self.policy.log_std_min, self.policy.log_std_max)
-        return mean, log_std
+        mean = hidden @ self._weights[-2] + self._biases[-2]
+        log_std = hidden @ self._weights[-1] + self._biases[-1]
+        return self.policy.squashed_mean(mean), self.policy.bounded_log_std(log_std)
 
 
-def discounted_returns(rewards: np.ndarray, gamma: float) -> np.ndarray:
-    """``G_t = R_(t+1) + gamma R_(t+2) + ...`` for one episode (rewards[t] = R_(t+1))."""
-    returns = np.zeros(len(rewards), dtype=np.float64)
-    running = 0.0
-    for t in range(len(rewards) - 1, -1, -1):
-        running = rewards[t] + gamma * running
-        returns[t] = running
-    return returns
+def discounted_returns(rewards: np.ndarray, gamma: float, bootstrap: float = 0.0) -> np.ndarray:
+    """``G_t = R_(t+1) + gamma R_(t+2) + ... + gamma^(T-t) bootstrap`` for one episode
+    (rewards[t] = R_(t+1); ``bootstrap`` = V(S_T) after a time-out, 0 after a fall)."""
+    rewards = np.asarray(rewards, dtype=np.float64)
+    if rewards.size == 0:
+        return rewards.copy()
+    backwards, _ = lfilter([1.0], [1.0, -gamma], rewards[::-1], zi=[gamma * bootstrap])
+    return backwards[::-1].copy()
 
 
 def _require_finite(what: str, tensor: torch.Tensor) -> None:
@@ -148,18 +227,28 @@ def reinforce_losses(
     averaged over the episodes of the batch. ``advantages`` must not carry a
     gradient into the value network (pass ``returns - values.detach()``).
     """
+    return _per_episode(-log_probs * advantages, lengths, reduction), \
+        _per_episode((values - returns) ** 2, lengths, reduction)
 
-    def per_episode(per_step: torch.Tensor) -> torch.Tensor:
-        chunks = torch.split(per_step, lengths)
-        reduce = torch.sum if reduction == "sum" else torch.mean
-        return torch.stack([reduce(chunk) for chunk in chunks]).mean()
 
-    return per_episode(-log_probs * advantages), per_episode((values - returns) ** 2)
+def _per_episode(per_step: torch.Tensor, lengths: list[int], reduction: str) -> torch.Tensor:
+    if len(lengths) == 1:
+        total = per_step.sum()
+        return total if reduction == "sum" else total / lengths[0]
+    index = torch.repeat_interleave(torch.arange(len(lengths)), torch.as_tensor(lengths))
+    sums = torch.zeros(len(lengths), dtype=per_step.dtype).index_add_(0, index, per_step)
+    if reduction == "mean":
+        sums = sums / torch.as_tensor(lengths, dtype=per_step.dtype)
+    return sums.mean()
 
 
 @dataclass
 class Episode:
-    """One collected episode: observations (as seen by the policy), sampled actions, rewards."""
+    """One collected episode: observations (as seen by the policy), sampled actions, rewards.
+
+    ``final_obs`` is the observation after the last step (as seen by the policy) of an
+    episode that ended by a time-out, for the bootstrap ``G_T = V(S_T)``; None after a fall.
+    """
 
     obs: np.ndarray
     actions: np.ndarray
@@ -167,6 +256,7 @@ class Episode:
     terms: dict[str, float] = field(default_factory=dict)
     terminated: bool = False
     raw_obs: np.ndarray | None = None
+    final_obs: np.ndarray | None = None
 
     @property
     def length(self) -> int:
@@ -182,10 +272,11 @@ class Reinforce:
         torch.manual_seed(seed)
         self.policy = GaussianPolicy(obs_dim, act_dim, config)
         self.value = ValueNet(obs_dim, config)
-        self.policy_optimizer = torch.optim.RMSprop(self.policy.parameters(), lr=config.policy_lr)
-        self.value_optimizer = torch.optim.Adam(self.value.parameters(), lr=config.value_lr)
+        self.policy_optimizer = torch.optim.RMSprop(self.policy.parameters(), lr=config.policy_lr, foreach=True)
+        self.value_optimizer = torch.optim.Adam(self.value.parameters(), lr=config.value_lr, foreach=True)
         self.noise = np.random.default_rng(seed)
         self.obs_rms = RunningMeanStd(shape=(obs_dim,)) if config.normalize_obs else None
+        self.return_scale = ReturnScale(config.value_norm_rate) if config.value_norm else None
         self._actor = NumpyActor(self.policy)
 
     # -- acting ---------------------------------------------------------------
@@ -203,45 +294,99 @@ class Reinforce:
     def mean_action(self, obs_norm: np.ndarray) -> np.ndarray:
         return self._actor(obs_norm)[0].astype(np.float32)
 
+    # -- the baseline in return units -----------------------------------------
+
+    def _scale(self) -> tuple[float, float]:
+        return (0.0, 1.0) if self.return_scale is None else (self.return_scale.mean, self.return_scale.sd)
+
+    def state_values(self, obs_norm: np.ndarray) -> np.ndarray:
+        """V(s) in return units for ``(N, obs_dim)`` observations as seen by the policy."""
+        mean, sd = self._scale()
+        with torch.no_grad():
+            return mean + sd * self.value(torch.as_tensor(obs_norm, dtype=torch.float32)).double().numpy()
+
+    def _rescale_returns(self, returns: np.ndarray) -> None:
+        """Move the running mean and sd to the new returns, keeping V(s) in return units as it was
+        (except at the first update: the untrained net's outputs are not worth keeping)."""
+        first = self.return_scale.weight == 0
+        old_mean, old_sd = self._scale()
+        self.return_scale.update(returns)
+        if first:
+            return
+        new_mean, new_sd = self._scale()
+        layer = self.value.output_layer
+        with torch.no_grad():
+            layer.weight.mul_(old_sd / new_sd)
+            layer.bias.mul_(old_sd).add_(old_mean - new_mean).div_(new_sd)
+
     # -- learning -------------------------------------------------------------
 
+    def episode_returns(self, episodes: list[Episode]) -> np.ndarray:
+        """G_t of every step of the batch, bootstrapped at time-outs when configured."""
+        bootstraps = np.zeros(len(episodes))
+        timed_out = [i for i, e in enumerate(episodes) if e.final_obs is not None and not e.terminated]
+        if self.config.bootstrap_truncation and timed_out:
+            bootstraps[timed_out] = self.state_values(np.stack([episodes[i].final_obs for i in timed_out]))
+        return np.concatenate([discounted_returns(e.rewards, self.config.gamma, b)
+                               for e, b in zip(episodes, bootstraps)])
+
     def update(self, episodes: list[Episode]) -> dict[str, float]:
-        """One gradient step of each network on a batch of whole episodes."""
+        """One gradient step of the policy and ``value_steps`` of the value net on a batch of whole episodes."""
+        config = self.config
         obs = torch.as_tensor(np.concatenate([e.obs for e in episodes]), dtype=torch.float32)
         actions = torch.as_tensor(np.concatenate([e.actions for e in episodes]), dtype=torch.float32)
-        returns = torch.as_tensor(
-            np.concatenate([discounted_returns(e.rewards, self.config.gamma) for e in episodes]), dtype=torch.float32
-        )
+        returns_np = self.episode_returns(episodes)
+        returns = torch.as_tensor(returns_np, dtype=torch.float32)
         lengths = [e.length for e in episodes]
-        values = self.value(obs)
-        advantages = returns - values.detach()
-        if self.config.normalize_advantages and advantages.numel() > 1:
-            advantages = (advantages - advantages.mean()) / (advantages.std() + 1e-8)
-        log_probs = self.policy.log_prob(obs, actions)
-        policy_loss, value_loss = reinforce_losses(
-            log_probs, values, advantages, returns, lengths, self.config.loss_reduction
-        )
         # Nothing non-finite may reach the parameters: check before each step.
         _require_finite("observations", obs)
         _require_finite("returns", returns)
+        if self.return_scale is not None:
+            self._rescale_returns(returns_np)
+        scale_mean, scale_sd = self._scale()
+        targets = (returns - scale_mean) / scale_sd
+        scaled_values = self.value(obs)
+        advantages = returns - (scale_mean + scale_sd * scaled_values.detach())
+        if config.normalize_advantages and advantages.numel() > 1:
+            advantages = (advantages - advantages.mean()) / (advantages.std() + 1e-8)
+        log_probs = self.policy.log_prob(obs, actions)
+        policy_loss, value_loss = reinforce_losses(log_probs, scaled_values, advantages, targets, lengths,
+                                                   config.loss_reduction)
         _require_finite("policy loss", policy_loss)
         _require_finite("value loss", value_loss)
-        self._step(self.policy_optimizer, policy_loss, self.policy, "policy")
-        self._step(self.value_optimizer, value_loss, self.value, "value")
+        self.policy_optimizer.zero_grad()
+        self.value_optimizer.zero_grad()
+        # The networks share no parameters: one backward pass gives each its own gradient.
+        (policy_loss + value_loss).backward()
+        self._clip_and_check(self.policy, "policy")
+        self._clip_and_check(self.value, "value")
+        self.policy_optimizer.step()
+        self.value_optimizer.step()
+        for _ in range(config.value_steps - 1):
+            loss = _per_episode((self.value(obs) - targets) ** 2, lengths, config.loss_reduction)
+            _require_finite("value loss", loss)
+            self.value_optimizer.zero_grad()
+            loss.backward()
+            if config.max_grad_norm > 0:
+                torch.nn.utils.clip_grad_norm_(self.value.parameters(), config.max_grad_norm)
+            self.value_optimizer.step()
+        # The extra value steps are checked once, on the parameters they leave (the first step of
+        # each net checked its gradient before it moved anything).
+        if config.value_steps > 1 and not all(torch.isfinite(p).all() for p in self.value.parameters()):
+            raise TrainingDiverged("non-finite value parameters after its extra steps")
         self._actor.sync()
         if self.obs_rms is not None:
             self.obs_rms.update(np.concatenate([e.raw_obs for e in episodes]))
-        return {"policy_loss": policy_loss.item(), "value_loss": value_loss.item()}
+        # In return units, whatever the target scale: comparable across settings.
+        return {"policy_loss": policy_loss.item(), "value_loss": value_loss.item() * scale_sd ** 2}
 
-    def _step(self, optimizer: torch.optim.Optimizer, loss: torch.Tensor, module: nn.Module, name: str) -> None:
-        optimizer.zero_grad()
-        loss.backward()
-        for parameter in module.parameters():
-            if parameter.grad is not None:
-                _require_finite(f"{name} gradient", parameter.grad)
+    def _clip_and_check(self, module: nn.Module, name: str) -> None:
+        grads = [p.grad for p in module.parameters() if p.grad is not None]
+        norm = torch.nn.utils.get_total_norm(grads)
+        if not torch.isfinite(norm):
+            raise TrainingDiverged(f"non-finite {name} gradient")
         if self.config.max_grad_norm > 0:
-            nn.utils.clip_grad_norm_(module.parameters(), self.config.max_grad_norm)
-        optimizer.step()
+            torch.nn.utils.clip_grads_with_norm_(module.parameters(), self.config.max_grad_norm, norm)
 
     def parameters_finite(self) -> bool:
         return all(torch.isfinite(p).all() for net in (self.policy, self.value) for p in net.parameters())
@@ -256,6 +401,7 @@ class Reinforce:
             "value_optimizer": self.value_optimizer.state_dict(),
             "noise": self.noise.bit_generator.state,
             "obs_rms": None if self.obs_rms is None else _rms_state(self.obs_rms),
+            "return_scale": None if self.return_scale is None else self.return_scale.state_dict(),
         }
 
     def load_state_dict(self, state: dict) -> None:
@@ -263,11 +409,16 @@ class Reinforce:
         self.value.load_state_dict(state["value"])
         self.policy_optimizer.load_state_dict(state["policy_optimizer"])
         self.value_optimizer.load_state_dict(state["value_optimizer"])
+        for optimizer in (self.policy_optimizer, self.value_optimizer):
+            for group in optimizer.param_groups:
+                group["foreach"] = True  # checkpoints of planargait < 0.3 stored None (the per-tensor loop)
         self.noise.bit_generator.state = state["noise"]
         self._actor.sync()
         if self.obs_rms is not None and state.get("obs_rms") is not None:
             self.obs_rms.mean, self.obs_rms.var, self.obs_rms.count = (
                 state["obs_rms"]["mean"], state["obs_rms"]["var"], state["obs_rms"]["count"])
+        if self.return_scale is not None and state.get("return_scale") is not None:
+            self.return_scale.load_state_dict(state["return_scale"])
 
 
 def _rms_state(rms: RunningMeanStd) -> dict:
@@ -285,6 +436,7 @@ def collect_episodes(envs: list, learner: Reinforce, seeds: list[int]) -> list[E
     buffers = [{"raw": [], "obs": [], "act": [], "rew": [], "terms": dict.fromkeys(TERM_NAMES, 0.0)} for _ in envs]
     active = list(range(len(envs)))
     finished: dict[int, bool] = {}
+    final: dict[int, np.ndarray] = {}
     while active:
         obs_raw = np.stack([raw[i] for i in active])
         obs_norm = learner.normalize(obs_raw)
@@ -302,13 +454,15 @@ def collect_episodes(envs: list, learner: Reinforce, seeds: list[int]) -> list[E
             raw[i] = next_obs
             if terminated or truncated:
                 finished[i] = bool(terminated)
+                if not terminated:
+                    final[i] = learner.normalize(next_obs[None])[0]
             else:
                 still.append(i)
         active = still
     return [
         Episode(obs=np.array(b["obs"], np.float32), actions=np.array(b["act"], np.float32),
                 rewards=np.array(b["rew"]), terms=b["terms"], terminated=finished[i],
-                raw_obs=np.array(b["raw"]))
+                raw_obs=np.array(b["raw"]), final_obs=final.get(i))
         for i, b in enumerate(buffers)
     ]
 

@@ -1,0 +1,81 @@
+"""Issue 6's targets for a human-like walk, checked on an evaluation summary (``gait.json``).
+
+The targets: heel strike and toe off on at least 90 % of touchdowns and liftoffs
+of each leg, PV3 at most 2.9 % per leg (the paper's Table 6), PV1 of the two legs
+within 5 points, a duty factor of at least 0.55 (humans: about 0.6), a walking
+speed of 0.8-1.8 m/s, and no fall. A two-footed hop can meet all of them; the
+cadence and the step-time ratio, reported beside, tell it from a walk.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+LEGS = ("left", "right")
+
+
+@dataclass(frozen=True)
+class Target:
+    name: str
+    description: str
+    value: Callable[[dict[str, Any]], Any]
+    met: Callable[[Any], bool]
+
+
+@dataclass(frozen=True)
+class TargetResult:
+    name: str
+    description: str
+    value: Any
+    met: bool
+
+
+def _per_leg(key: str) -> Callable[[dict[str, Any]], list]:
+    return lambda summary: [summary["legs"][leg].get(key) for leg in LEGS]
+
+
+def _both(test: Callable[[float], bool]) -> Callable[[list], bool]:
+    return lambda values: all(v is not None and test(float(v)) for v in values)
+
+
+def _pv3(summary: dict[str, Any]) -> list:
+    return [(summary["legs"][leg].get("pv") or [None, None, None])[2] for leg in LEGS]
+
+
+def _pv1_diff(summary: dict[str, Any]):
+    diff = summary.get("symmetry", {}).get("pv1_diff")
+    return None if diff is None else abs(float(diff))
+
+
+HUMANLIKE_TARGETS: tuple[Target, ...] = (
+    Target("heel_strike", "heel-strike ratio >= 0.9, each leg", _per_leg("heel_strike_ratio"),
+           _both(lambda v: v >= 0.9)),
+    Target("toe_off", "toe-off ratio >= 0.9, each leg", _per_leg("toe_off_ratio"), _both(lambda v: v >= 0.9)),
+    Target("pv3", "PV3 <= 2.9 %, each leg", _pv3, _both(lambda v: v <= 2.9)),
+    Target("pv1_symmetry", "|PV1 left - right| <= 5 points", _pv1_diff, lambda v: v is not None and v <= 5.0),
+    Target("duty_factor", "duty factor >= 0.55", lambda s: s.get("duty_factor"),
+           lambda v: v is not None and v >= 0.55),
+    Target("speed", "speed 0.8-1.8 m/s", lambda s: s.get("speed_mps"),
+           lambda v: v is not None and 0.8 <= v <= 1.8),
+    Target("no_fall", "no fall in any episode", lambda s: s.get("falls", int(bool(s.get("fell")))),
+           lambda v: v == 0),
+)
+
+
+def check_targets(summary: dict[str, Any], targets: tuple[Target, ...] = HUMANLIKE_TARGETS) -> list[TargetResult]:
+    """Each target's value in ``summary`` (an evaluation's ``gait.json``) and whether it is met."""
+    results = []
+    for target in targets:
+        value = target.value(summary)
+        results.append(TargetResult(target.name, target.description, value, bool(target.met(value))))
+    return results
+
+
+def meets_targets(summary: dict[str, Any], targets: tuple[Target, ...] = HUMANLIKE_TARGETS) -> bool:
+    return all(result.met for result in check_targets(summary, targets))
+
+
+def unmet_targets(summary: dict[str, Any], targets: tuple[Target, ...] = HUMANLIKE_TARGETS) -> list[str]:
+    return [result.name for result in check_targets(summary, targets) if not result.met]

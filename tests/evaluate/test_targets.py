@@ -1,0 +1,48 @@
+"""Issue 6's targets on evaluation summaries: known answers from committed records."""
+
+import copy
+import json
+from pathlib import Path
+
+import pytest
+
+from planargait.evaluate.targets import check_targets, meets_targets, unmet_targets
+
+RECORDS = Path(__file__).resolve().parents[2] / "results" / "records"
+SHIPPED = Path(__file__).resolve().parents[2] / "src" / "planargait" / "data" / "policies"
+
+
+def _summary(path: Path) -> dict:
+    return json.loads(path.read_text())
+
+
+def test_the_shipped_humanlike_walker_meets_every_target():
+    summary = _summary(SHIPPED / "humanlike-ppo" / "gait.json")
+    assert meets_targets(summary), unmet_targets(summary)
+
+
+def test_the_old_recipe_at_2m_misses_only_the_duty_factor():
+    # RESULTS.md attempt 9: duty factor 0.54 against 0.55, every other target met.
+    summary = _summary(RECORDS / "ppo-humanlike-mirror-dummy-s0" / "evaluation" / "gait.json")
+    assert unmet_targets(summary) == ["duty_factor"]
+
+
+def test_the_paper_reward_misses_heel_strike_symmetry_duty_and_speed():
+    summary = _summary(SHIPPED / "proposed-ppo" / "gait.json")
+    assert {"heel_strike", "speed"} <= set(unmet_targets(summary))
+
+
+@pytest.mark.parametrize("edit, target", [
+    (lambda s: s["legs"]["right"].__setitem__("heel_strike_ratio", 0.89), "heel_strike"),
+    (lambda s: s["legs"]["left"].__setitem__("toe_off_ratio", None), "toe_off"),
+    (lambda s: s["legs"]["left"]["pv"].__setitem__(2, 2.91), "pv3"),
+    (lambda s: s["symmetry"].__setitem__("pv1_diff", -5.01), "pv1_symmetry"),
+    (lambda s: s.__setitem__("speed_mps", 1.81), "speed"),
+    (lambda s: s.__setitem__("speed_mps", 0.79), "speed"),
+    (lambda s: s.__setitem__("falls", 1), "no_fall"),
+])
+def test_each_target_fails_alone_just_past_its_bound(edit, target):
+    summary = copy.deepcopy(_summary(SHIPPED / "humanlike-ppo" / "gait.json"))
+    edit(summary)
+    assert unmet_targets(summary) == [target]
+    assert [r.name for r in check_targets(summary)].count(target) == 1
