@@ -1,5 +1,6 @@
 import dataclasses
 
+import numpy as np
 import pytest
 
 from planargait.errors import InputError
@@ -67,3 +68,29 @@ def test_help_documents_every_field():
         else:
             assert item.name in keys
     assert all(text for _, _, text in help_table())
+
+
+def test_a_reinforce_table_of_planargait_0_2_keeps_the_settings_it_was_trained_with():
+    from planargait.learn.config import LEGACY_REINFORCE, ReinforceConfig, config_from_dict
+
+    written_by_0_2 = {key: value for key, value in dataclasses.asdict(ReinforceConfig()).items()
+                      if key in {"gamma", "policy_lr", "value_lr", "policy_hidden", "value_hidden", "activation",
+                                 "log_std_min", "log_std_max", "log_std_init", "loss_reduction",
+                                 "normalize_advantages", "max_grad_norm", "normalize_obs"}}
+    written_by_0_2.update(gamma=0.99, log_std_min=-5.0, log_std_max=0.5)
+    old = config_from_dict({"algo": "reinforce", "reinforce": written_by_0_2}).reinforce
+    assert {key: getattr(old, key) for key in LEGACY_REINFORCE} == LEGACY_REINFORCE
+    # A table that sets only some fields (a user's file) gets the current defaults for the rest.
+    partial = config_from_dict({"algo": "reinforce", "reinforce": {"gamma": 0.99}}).reinforce
+    assert partial.gamma == 0.99 and partial.mean_squash == "tanh" and partial.bootstrap_truncation
+
+
+def test_the_shipped_reinforce_walkers_act_as_they_were_trained():
+    from planargait.learn.policy import load_policy
+
+    policy = load_policy("proposed-reinforce")
+    assert policy.config.reinforce.mean_squash == "none" and policy.config.reinforce.log_std_bound == "clamp"
+    # RESULTS.md: its mean actions sit past the bound on some joints, which only an unsquashed mean can do.
+    obs = np.random.default_rng(0).normal(size=(64, policy.obs_dim))
+    mean, _ = policy._actor(policy._normalize(obs))
+    assert np.abs(mean).max() > 1.0
