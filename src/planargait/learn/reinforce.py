@@ -273,7 +273,7 @@ class Reinforce:
         self.policy = GaussianPolicy(obs_dim, act_dim, config)
         self.value = ValueNet(obs_dim, config)
         self.policy_optimizer = torch.optim.RMSprop(self.policy.parameters(), lr=config.policy_lr, foreach=True)
-        self.value_optimizer = torch.optim.Adam(self.value.parameters(), lr=config.value_lr, foreach=True)
+        self.value_optimizer = torch.optim.Adam(self.value.parameters(), lr=config.value_lr, fused=True)
         self.noise = np.random.default_rng(seed)
         self.obs_rms = RunningMeanStd(shape=(obs_dim,)) if config.normalize_obs else None
         self.return_scale = ReturnScale(config.value_norm_rate) if config.value_norm else None
@@ -409,9 +409,11 @@ class Reinforce:
         self.value.load_state_dict(state["value"])
         self.policy_optimizer.load_state_dict(state["policy_optimizer"])
         self.value_optimizer.load_state_dict(state["value_optimizer"])
-        for optimizer in (self.policy_optimizer, self.value_optimizer):
-            for group in optimizer.param_groups:
-                group["foreach"] = True  # checkpoints of planargait < 0.3 stored None (the per-tensor loop)
+        # Checkpoints of planargait < 0.3 stored neither (the per-tensor loop, 2-3x slower here).
+        for group in self.policy_optimizer.param_groups:
+            group["foreach"] = True
+        for group in self.value_optimizer.param_groups:
+            group["foreach"], group["fused"] = False, True
         self.noise.bit_generator.state = state["noise"]
         self._actor.sync()
         if self.obs_rms is not None and state.get("obs_rms") is not None:
