@@ -3,7 +3,8 @@
 For each seed: run ``planargait train`` with a checkpoint every ``--checkpoint-s``
 seconds (all kept), then evaluate the checkpoints in order, 5 episodes on the
 validation reset seeds 100-104 (never the reported 1000-1019), until one meets
-every target of ``planargait.evaluate.targets``. The time to a walker is the
+every target of issue 6 and walks (cadence and step-time ratio, since a hop or a
+skip can meet issue 6's targets: ``planargait.evaluate.targets.HUMANLIKE_WALK_TARGETS``). The time to a walker is the
 checkpoint's time since the launch of ``planargait train`` plus the time to
 evaluate that checkpoint. The 2-core random-action limit is measured before and
 after, in the same run, because the load of other tenants on the host changes.
@@ -28,7 +29,7 @@ from pathlib import Path
 from common import random_limit_steps_per_s
 
 from planargait.evaluate import evaluate
-from planargait.evaluate.targets import unmet_targets
+from planargait.evaluate.targets import HUMANLIKE_WALK_TARGETS, unmet_targets
 from planargait.learn import TrainConfig
 from planargait.learn.runs import RunDir
 
@@ -47,19 +48,21 @@ def train(config: Path, seed: int, out: Path, checkpoint_s: float, extra: list[s
     return launched
 
 
-def analyze(run: Path, launched: float | None) -> dict:
-    """Evaluate ``run``'s checkpoints in order until one meets every target."""
+def analyze(run: Path, launched: float | None, after_steps: int = 0) -> dict:
+    """Evaluate ``run``'s checkpoints in order (those past ``after_steps``) until one meets every target."""
     base = launched if launched is not None else (run / "config.toml").stat().st_mtime
     rows = []
     found = None
     for checkpoint in RunDir(run).checkpoints():
+        if int(checkpoint.stem.split("_")[1]) <= after_steps:
+            continue
         with tempfile.TemporaryDirectory() as scratch:
             start = time.perf_counter()
             evaluation = evaluate(checkpoint, out=Path(scratch) / "evaluation", episodes=EPISODES,
                                   seed=VALIDATION_SEED, figures=False)
             eval_s = time.perf_counter() - start
         summary = evaluation.summary
-        unmet = unmet_targets(summary)
+        unmet = unmet_targets(summary, HUMANLIKE_WALK_TARGETS)
         row = {"checkpoint": checkpoint.name, "train_s": checkpoint.stat().st_mtime - base, "eval_s": eval_s,
                "unmet": unmet, "cadence_spm": summary.get("cadence_spm"),
                "step_time_ratio": summary.get("symmetry", {}).get("step_time_ratio"),
@@ -84,6 +87,8 @@ def main() -> None:
     parser.add_argument("--checkpoint-s", type=float, default=60.0)
     parser.add_argument("--set", dest="overrides", action="append", default=[], help="extra config overrides")
     parser.add_argument("--analyze", type=Path, nargs="*", default=None, help="existing runs to measure")
+    parser.add_argument("--after", type=int, default=0,
+                        help="--analyze: skip the checkpoints up to this many env steps (already measured)")
     parser.add_argument("--json", type=Path, default=None)
     args = parser.parse_args()
     limit_before = random_limit_steps_per_s(TrainConfig(algo="ppo"), 4000)
@@ -91,7 +96,7 @@ def main() -> None:
     if args.analyze is not None:
         for run in args.analyze:
             print(run, flush=True)
-            results.append(analyze(run, None))
+            results.append(analyze(run, None, args.after))
     else:
         for seed in args.seeds:
             run = args.out / f"s{seed}"

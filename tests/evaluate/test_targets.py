@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from planargait.evaluate.targets import check_targets, meets_targets, unmet_targets
+from planargait.evaluate.targets import HUMANLIKE_WALK_TARGETS, check_targets, meets_targets, unmet_targets
 
 RECORDS = Path(__file__).resolve().parents[2] / "results" / "records"
 SHIPPED = Path(__file__).resolve().parents[2] / "src" / "planargait" / "data" / "policies"
@@ -46,3 +46,10 @@ def test_each_target_fails_alone_just_past_its_bound(edit, target):
     edit(summary)
     assert unmet_targets(summary) == [target]
     assert [r.name for r in check_targets(summary)].count(target) == 1
+
+
+def test_a_hop_that_meets_every_event_target_is_not_a_walk():
+    hop = _summary(RECORDS / "ppo-humanlike-mirror-dummy-s1" / "evaluation" / "gait.json")  # 420 steps/min
+    assert set(unmet_targets(hop, HUMANLIKE_WALK_TARGETS)) >= {"cadence", "step_time_ratio"}
+    walk = _summary(SHIPPED / "humanlike-ppo" / "gait.json")
+    assert meets_targets(walk, HUMANLIKE_WALK_TARGETS)

@@ -3,8 +3,13 @@
 The targets: heel strike and toe off on at least 90 % of touchdowns and liftoffs
 of each leg, PV3 at most 2.9 % per leg (the paper's Table 6), PV1 of the two legs
 within 5 points, a duty factor of at least 0.55 (humans: about 0.6), a walking
-speed of 0.8-1.8 m/s, and no fall. A two-footed hop can meet all of them; the
-cadence and the step-time ratio, reported beside, tell it from a walk.
+speed of 0.8-1.8 m/s, and no fall.
+
+A two-footed hop, or a skip with one long and one short step, can meet all of
+them. :data:`WALK_TARGETS` tells those from a walk: a cadence of 80-180 steps/min
+(human walking: about 100-130; the shipped ``humanlike-ppo`` walks at 114, the
+hop of RESULTS.md at 340-420) and a step-time ratio L/R of 0.8-1.25 (human: about
+1.0; the skip at 4.8-8.7).
 """
 
 from __future__ import annotations
@@ -62,6 +67,17 @@ HUMANLIKE_TARGETS: tuple[Target, ...] = (
     Target("no_fall", "no fall in any episode", lambda s: s.get("falls", int(bool(s.get("fell")))),
            lambda v: v == 0),
 )
+
+
+WALK_TARGETS: tuple[Target, ...] = (
+    Target("cadence", "cadence 80-180 steps/min", lambda s: s.get("cadence_spm"),
+           lambda v: v is not None and 80.0 <= v <= 180.0),
+    Target("step_time_ratio", "step-time ratio L/R 0.8-1.25", lambda s: s.get("symmetry", {}).get("step_time_ratio"),
+           lambda v: v is not None and 0.8 <= v <= 1.25),
+)
+"""Beside issue 6's targets: the steps of a walk, not of a hop or a skip."""
+
+HUMANLIKE_WALK_TARGETS = HUMANLIKE_TARGETS + WALK_TARGETS
 
 
 def check_targets(summary: dict[str, Any], targets: tuple[Target, ...] = HUMANLIKE_TARGETS) -> list[TargetResult]:
