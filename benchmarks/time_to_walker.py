@@ -88,7 +88,8 @@ def main() -> None:
     parser.add_argument("--set", dest="overrides", action="append", default=[], help="extra config overrides")
     parser.add_argument("--analyze", type=Path, nargs="*", default=None, help="existing runs to measure")
     parser.add_argument("--after", type=int, default=0,
-                        help="--analyze: skip the checkpoints up to this many env steps (already measured)")
+                        help="skip the checkpoints up to this many env steps (measured before: a seed gives the "
+                             "same run on the same pipeline)")
     parser.add_argument("--json", type=Path, default=None)
     args = parser.parse_args()
     limit_before = random_limit_steps_per_s(TrainConfig(algo="ppo"), 4000)
@@ -102,7 +103,7 @@ def main() -> None:
             run = args.out / f"s{seed}"
             launched = train(args.config, seed, run, args.checkpoint_s, args.overrides)
             print(run, flush=True)
-            results.append(analyze(run, launched))
+            results.append(analyze(run, launched, args.after))
     limit_after = random_limit_steps_per_s(TrainConfig(algo="ppo"), 4000)
     print(f"2-core random-action limit: {limit_before:.0f} steps/s before, {limit_after:.0f} after")
     for result in results:
