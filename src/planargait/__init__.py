@@ -7,7 +7,7 @@ analysis, NumPy/SciPy only) -> simulation -> learning -> :mod:`planargait.report
 (figures and reports), with :mod:`planargait.cli` on top.
 """
 
-__version__ = "0.2.0"
+__version__ = "0.3.0"
 
 
 def __getattr__(name: str):
