@@ -31,7 +31,7 @@ from common import random_limit_steps_per_s
 from planargait.evaluate import evaluate
 from planargait.evaluate.targets import HUMANLIKE_WALK_TARGETS, unmet_targets
 from planargait.learn import TrainConfig
-from planargait.learn.runs import RunDir
+from planargait.learn.runs import RunDir, checkpoint_step
 
 VALIDATION_SEED = 100
 EPISODES = 5
@@ -54,7 +54,7 @@ def analyze(run: Path, launched: float | None, after_steps: int = 0) -> dict:
     rows = []
     found = None
     for checkpoint in RunDir(run).checkpoints():
-        if int(checkpoint.stem.split("_")[1]) <= after_steps:
+        if checkpoint_step(checkpoint) <= after_steps:
             continue
         with tempfile.TemporaryDirectory() as scratch:
             start = time.perf_counter()

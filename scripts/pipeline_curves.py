@@ -33,6 +33,12 @@ COMPARE_POINTS = tuple(np.round(np.linspace(0.05, 1.0, 20), 4))
 AGREE_AT = 16  # of the 20 points: the verdict "agree" when the seed ranges overlap at 80 % of the curve or more
 
 
+def _panel_and_label(key: str) -> tuple[str, str]:
+    """``PANEL|LABEL`` as its two parts; a key without ``|`` is a label on the one unnamed panel."""
+    panel, sep, label = key.partition("|")
+    return (panel, label) if sep else ("", key)
+
+
 def compare(new: np.ndarray, old: np.ndarray) -> dict:
     """Seed x point return windows of two pipelines: where their ranges overlap, and how far apart the means are."""
     overlap = (new.min(axis=0) <= old.max(axis=0)) & (old.min(axis=0) <= new.max(axis=0))
@@ -76,14 +82,12 @@ def main() -> None:
     import matplotlib.pyplot as plt
 
     summary: dict[str, dict] = {}
-    panels = list(dict.fromkeys(g.partition("=")[0].partition("|")[0] if "|" in g.partition("=")[0] else ""
-                                for g in args.groups))
+    panels = list(dict.fromkeys(_panel_and_label(g.partition("=")[0])[0] for g in args.groups))
     figure, axes = plt.subplots(1, len(panels), figsize=(7 * len(panels), 4.5), squeeze=False)
     windows: dict[str, np.ndarray] = {}
     for group in args.groups:
         key, _, names = group.partition("=")
-        panel = key.partition("|")[0] if "|" in key else ""
-        label = key.partition("|")[2] if "|" in key else key
+        panel, label = _panel_and_label(key)
         axis = axes[0][panels.index(panel)]
         axis.set_title(panel or "Return against env steps")
         curves = [read_curve(n) for n in names.split(",")]

@@ -71,12 +71,10 @@ def test_help_documents_every_field():
 
 
 def test_a_reinforce_table_of_planargait_0_2_keeps_the_settings_it_was_trained_with():
-    from planargait.learn.config import LEGACY_REINFORCE, ReinforceConfig, config_from_dict
+    from planargait.learn.config import LEGACY_REINFORCE, REINFORCE_FIELDS_0_2, ReinforceConfig, config_from_dict
 
     written_by_0_2 = {key: value for key, value in dataclasses.asdict(ReinforceConfig()).items()
-                      if key in {"gamma", "policy_lr", "value_lr", "policy_hidden", "value_hidden", "activation",
-                                 "log_std_min", "log_std_max", "log_std_init", "loss_reduction",
-                                 "normalize_advantages", "max_grad_norm", "normalize_obs"}}
+                      if key in REINFORCE_FIELDS_0_2}
     written_by_0_2.update(gamma=0.99, log_std_min=-5.0, log_std_max=0.5)
     old = config_from_dict({"algo": "reinforce", "reinforce": written_by_0_2}).reinforce
     assert {key: getattr(old, key) for key in LEGACY_REINFORCE} == LEGACY_REINFORCE

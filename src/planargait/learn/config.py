@@ -77,18 +77,21 @@ LEGACY_REINFORCE: dict[str, Any] = {
 """The REINFORCE settings of planargait < 0.3 (fields added in 0.3 were absent from its files)."""
 
 
+REINFORCE_FIELDS_0_2 = frozenset({
+    "gamma", "policy_lr", "value_lr", "policy_hidden", "value_hidden", "activation", "log_std_min", "log_std_max",
+    "log_std_init", "loss_reduction", "normalize_advantages", "max_grad_norm", "normalize_obs"})
+"""The fields of the ``[reinforce]`` table that planargait 0.2 wrote."""
+
+
 def upgrade_reinforce_section(section: dict[str, Any]) -> dict[str, Any]:
     """A stored ``[reinforce]`` table of planargait < 0.3 with the settings it meant.
 
     A complete table (every field of 0.2 present) without the 0.3 fields was written by
     0.2 and trained under :data:`LEGACY_REINFORCE`; any other table is returned as it is.
     """
-    written_by_0_2 = {"gamma", "policy_lr", "value_lr", "policy_hidden", "value_hidden", "activation",
-                      "log_std_min", "log_std_max", "log_std_init", "loss_reduction", "normalize_advantages",
-                      "max_grad_norm", "normalize_obs"}
-    if not written_by_0_2 <= set(section) or "mean_squash" in section:
+    if not REINFORCE_FIELDS_0_2 <= set(section) or "mean_squash" in section:
         return section
-    return {**{key: value for key, value in LEGACY_REINFORCE.items() if key not in written_by_0_2}, **section}
+    return {**{key: value for key, value in LEGACY_REINFORCE.items() if key not in REINFORCE_FIELDS_0_2}, **section}
 
 
 @dataclass

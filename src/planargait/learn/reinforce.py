@@ -208,6 +208,10 @@ def discounted_returns(rewards: np.ndarray, gamma: float, bootstrap: float = 0.0
     return backwards[::-1].copy()
 
 
+def _finite(module: nn.Module) -> bool:
+    return all(torch.isfinite(p).all() for p in module.parameters())
+
+
 def _require_finite(what: str, tensor: torch.Tensor) -> None:
     if not torch.isfinite(tensor).all():
         raise TrainingDiverged(f"non-finite {what}")
@@ -372,7 +376,7 @@ class Reinforce:
             self.value_optimizer.step()
         # The extra value steps are checked once, on the parameters they leave (the first step of
         # each net checked its gradient before it moved anything).
-        if config.value_steps > 1 and not all(torch.isfinite(p).all() for p in self.value.parameters()):
+        if config.value_steps > 1 and not _finite(self.value):
             raise TrainingDiverged("non-finite value parameters after its extra steps")
         self._actor.sync()
         if self.obs_rms is not None:
@@ -389,7 +393,7 @@ class Reinforce:
             torch.nn.utils.clip_grads_with_norm_(module.parameters(), self.config.max_grad_norm, norm)
 
     def parameters_finite(self) -> bool:
-        return all(torch.isfinite(p).all() for net in (self.policy, self.value) for p in net.parameters())
+        return _finite(self.policy) and _finite(self.value)
 
     # -- state ------------------------------------------------------------------
 

@@ -40,6 +40,14 @@ METRIC_COLUMNS = (
 )
 
 
+CHECKPOINT_PREFIX = "ckpt_"
+
+
+def checkpoint_step(path: Path) -> int:
+    """The env steps in a checkpoint's name (``ckpt_<steps>.safetensors``)."""
+    return int(Path(path).name[len(CHECKPOINT_PREFIX):].split(".")[0])
+
+
 class RunDir:
     """Paths and files of one run folder."""
 
@@ -133,7 +141,7 @@ class RunDir:
     def save_checkpoint(self, state: dict[str, Any], step: int, keep: int) -> Path:
         """Write ``state`` as ``checkpoints/ckpt_<step>.safetensors`` (checksummed, atomic); prune old ones."""
         self.sync_metrics()
-        path = artifacts.write(self.checkpoints_path / f"ckpt_{step:012d}{artifacts.CHECKPOINT_SUFFIX}", state,
+        path = artifacts.write(self.checkpoints_path / f"{CHECKPOINT_PREFIX}{step:012d}{artifacts.CHECKPOINT_SUFFIX}", state,
                                artifacts.CHECKPOINT_KIND)
         for old in self.checkpoints()[:-keep]:
             old.unlink(missing_ok=True)
@@ -147,7 +155,7 @@ class RunDir:
         return self._glob(artifacts.LEGACY_CHECKPOINT_SUFFIX)
 
     def _glob(self, suffix: str) -> list[Path]:
-        return sorted(self.checkpoints_path.glob(f"ckpt_*{suffix}")) if self.checkpoints_path.exists() else []
+        return sorted(self.checkpoints_path.glob(f"{CHECKPOINT_PREFIX}*{suffix}")) if self.checkpoints_path.exists() else []
 
     def refuse_legacy(self) -> None:
         """A run folder written before 0.2 (pickled files only) ends here, with the command that converts it."""
