@@ -84,9 +84,9 @@ def random_limit_steps_per_s(config, steps: int, n_procs: int = 2) -> float:
     return n_procs * steps / max(elapsed_s)
 
 
-def time_phases(model, update_threads: int | None = None) -> dict[str, list[float]]:
+def time_phases(model) -> dict[str, list[float]]:
     """Make an SB3-style algorithm record the seconds of each ``collect_rollouts`` and ``train``
-    (the update, run on ``update_threads`` torch threads when given); returns the lists it fills."""
+    (the update); returns the lists it fills."""
     timings: dict[str, list[float]] = {"collect": [], "train": []}
     collect, train = model.collect_rollouts, model.train
 
@@ -97,13 +97,9 @@ def time_phases(model, update_threads: int | None = None) -> dict[str, list[floa
         return result
 
     def timed_train():
-        threads = torch.get_num_threads()
-        if update_threads is not None:
-            torch.set_num_threads(update_threads)
         start = time.perf_counter()
         train()
         timings["train"].append(time.perf_counter() - start)
-        torch.set_num_threads(threads)
 
     model.collect_rollouts, model.train = timed_collect, timed_train
     return timings

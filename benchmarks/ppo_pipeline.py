@@ -20,13 +20,16 @@ block of envs in this process, ``shm2`` with two workers (``_block``: no spin);
 Gymnasium's AsyncVectorEnv(shared_memory=True), one process per env, behind an
 SB3 adapter; ``bB eE`` minibatch B, E epochs; ``_t2`` 2 torch threads in the update.
 
-Usage: ``python benchmarks/ppo_pipeline.py [--updates N] [--only NAME ...]``
+Usage: ``python benchmarks/ppo_pipeline.py [--updates N] [--only NAME ...] [--config TOML]``
+(``--config configs/humanlike_mirror_fast_ppo.toml --only shm1+m12_32 shm1+m16_32_t2 ...``
+measures the fast humanlike recipe with other balances of envs and update threads).
 """
 
 from __future__ import annotations
 
 import argparse
 import time
+from pathlib import Path
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -37,7 +40,7 @@ import torch
 from common import random_limit_steps_per_s, time_phases
 
 from planargait.learn import TrainConfig
-from planargait.learn.config import apply_overrides
+from planargait.learn.config import apply_overrides, load_config_file
 
 
 # -- the 2-core random-action limit ---------------------------------------------
@@ -174,18 +177,23 @@ class Measurement:
         return self.steps / self.collect_s
 
 
-def measure_ppo(candidate: Candidate, updates: int) -> Measurement:
-    """PPO env steps/s of one candidate over ``updates`` rollouts + updates (after one warm-up)."""
+def measure_ppo(candidate: Candidate, updates: int, base: TrainConfig | None = None) -> Measurement:
+    """PPO env steps/s of one candidate over ``updates`` rollouts + updates (after one warm-up),
+    with the candidate's overrides on ``base`` (default: ``TrainConfig(algo="ppo")``)."""
+    from dataclasses import replace
+
     from stable_baselines3.common.logger import Logger
 
-    from planargait.learn.sb3 import _Capture, _RunCallback, build_model
+    from planargait.learn.sb3 import _Capture, _RunCallback, build_model, set_update_threads
 
-    config = apply_overrides(TrainConfig(algo="ppo", envs=candidate.n_envs), list(candidate.overrides))
+    config = replace(base or TrainConfig(algo="ppo"), envs=candidate.n_envs)
+    config = apply_overrides(config, list(candidate.overrides))
     venv = build_venv(config, candidate.kind, candidate.n_envs, candidate.n_workers, candidate.main_envs)
     model = build_model(config, venv)
     capture = _Capture()
     model.set_logger(Logger(folder=None, output_formats=[capture]))
-    timings = time_phases(model, candidate.update_threads)
+    set_update_threads(model, candidate.update_threads)
+    timings = time_phases(model)
     from types import SimpleNamespace
 
     learner = SimpleNamespace(config=config, counters={"env_steps": 0, "episodes": 0, "updates": 0},
@@ -231,6 +239,10 @@ CANDIDATES = [
               overrides=("ppo.n_steps=128", "ppo.batch_size=512", "ppo.n_epochs=5")),
     Candidate("shm1+m12_32_n128b1024e5", "shm", 32, n_workers=1, main_envs=12,
               overrides=("ppo.n_steps=128", "ppo.batch_size=1024", "ppo.n_epochs=5")),
+    # With --config configs/humanlike_mirror_fast_ppo.toml (its own n_steps, minibatch and epochs):
+    # how many of the 32 envs step in this process, and torch threads in the update.
+    *[Candidate(f"shm1+m{main}_32{suffix}", "shm", 32, n_workers=1, main_envs=main, update_threads=threads)
+      for main in (12, 14, 16, 18, 20) for suffix, threads in (("", 1), ("_t2", 2))],
 ]
 
 
@@ -239,16 +251,19 @@ def main() -> None:
     parser.add_argument("--updates", type=int, default=2, help="timed rollouts + updates per candidate")
     parser.add_argument("--random-steps", type=int, default=4000, help="steps per process of the random limit")
     parser.add_argument("--only", nargs="*", default=None, help="candidate names (default: all)")
+    parser.add_argument("--config", type=Path, default=None,
+                        help="a TOML config as the base of every candidate (default: TrainConfig(algo='ppo'))")
     args = parser.parse_args()
+    base_config = load_config_file(args.config) if args.config else None
     torch.set_num_threads(1)
     chosen = [c for c in CANDIDATES if args.only is None or c.name in args.only]
-    base = TrainConfig(algo="ppo")
+    base = base_config or TrainConfig(algo="ppo")
     print(f"{'candidate':24s} {'steps/s':>8s} {'limit':>6s} {'x limit':>8s} {'collect s':>10s} {'update s':>9s} "
           f"{'update %':>9s} {'collect steps/s':>16s}", flush=True)
     for candidate in chosen:
         # The limit right before each candidate: the load from other processes changes.
         limit = random_limit_steps_per_s(base, args.random_steps)
-        m = measure_ppo(candidate, args.updates)
+        m = measure_ppo(candidate, args.updates, base_config)
         share = m.train_s / (m.collect_s + m.train_s)
         print(f"{candidate.name:24s} {m.steps_per_s:8.0f} {limit:6.0f} {m.steps_per_s / limit:8.2f} {m.collect_s:10.2f} "
               f"{m.train_s:9.2f} {share:9.0%} {m.collect_steps_per_s:16.0f}", flush=True)

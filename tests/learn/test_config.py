@@ -38,6 +38,7 @@ def test_overrides_are_typed():
         ("preset=walk", "unknown reward preset"),
         ("reward_weights.heel=1", "unknown reward term"),
         ("episodes=0", "episodes must be >= 1"),
+        ("update_threads=-1", "update_threads must be >= 0"),
         ("reinforce=3", "table of settings"),
         ("gamma", "KEY=VALUE"),
     ],

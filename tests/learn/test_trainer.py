@@ -339,3 +339,39 @@ def test_the_shared_memory_pipeline_learns_exactly_what_the_in_process_one_does(
     assert _curve(dummy.run) == _curve(shared.run) and len(_curve(dummy.run)) >= 5
     obs = np.random.default_rng(0).normal(size=(3, 22))
     np.testing.assert_array_equal(load_policy(dummy.run.path).act(obs), load_policy(shared.run.path).act(obs))
+
+
+def test_update_threads_apply_to_the_update_and_not_to_collection():
+    from planargait.learn.sb3 import set_update_threads
+
+    seen = []
+
+    class Model:
+        def train(self):
+            seen.append(torch.get_num_threads())
+
+    before = torch.get_num_threads()
+    model = Model()
+    set_update_threads(model, 0)
+    model.train()
+    set_update_threads(model, before + 1)
+    model.train()
+    assert seen == [before, before + 1] and torch.get_num_threads() == before
+
+
+@pytest.mark.parametrize("decay, fused", [(False, False), (True, True)])
+def test_learning_rate_decay_and_fused_adam_reach_the_ppo_model(decay, fused):
+    from planargait.learn.sb3 import build_model, build_vec_env
+
+    config = apply_overrides(TrainConfig(algo="ppo", envs=1), [
+        "ppo.net_arch=[16]", "ppo.learning_rate=0.001", f"ppo.learning_rate_decay={str(decay).lower()}",
+        f"ppo.fused_adam={str(fused).lower()}"])
+    venv = build_vec_env(config)
+    try:
+        model = build_model(config, venv)
+        assert model.lr_schedule(1.0) == pytest.approx(1e-3)
+        assert model.lr_schedule(0.25) == pytest.approx(2.5e-4 if decay else 1e-3)
+        assert bool(model.policy.optimizer.defaults.get("fused")) is fused
+        assert model.policy.optimizer.defaults["eps"] == 1e-5
+    finally:
+        venv.close()

@@ -99,6 +99,9 @@ class PPOConfig:
     """Stable-Baselines3 PPO; defaults from the RL Baselines3 Zoo for Walker2DBulletEnv-v0."""
 
     learning_rate: float = _f(3e-5, "Adam learning rate (Zoo: 3e-5)")
+    learning_rate_decay: bool = _f(False, "decay the learning rate linearly to 0 over the run (Zoo: constant)")
+    fused_adam: bool = _f(False, "Adam as one fused kernel: the same update, rounded differently, with an "
+                                 "optimiser step about 2.5x faster (not in the Zoo)")
     n_steps: int = _f(512, "rollout length per environment (Zoo: 512)")
     batch_size: int = _f(128, "minibatch size (Zoo: 128)")
     n_epochs: int = _f(20, "epochs per update (Zoo: 20)")
@@ -155,6 +158,8 @@ class TrainConfig:
     keep_checkpoints: int = _f(3, "how many checkpoints to keep")
     log_every_steps: int = _f(4096, "ppo/sac: one metrics.csv row per this many environment steps")
     torch_threads: int = _f(1, "torch threads (1 is fastest for these small MLPs)")
+    update_threads: int = _f(0, "ppo/sac: torch threads during each update (0: torch_threads); 2 lets the update use "
+                                "the core that a vec_env = shared worker leaves idle while it waits")
     init_from: str = _f("", "ppo/sac warm start: the weights and observation normaliser of a policy.safetensors, run "
                             "folder or shipped walker name (same learner and network); counters start at 0")
     reward_weights: dict = _f({}, "reward weight overrides by term name, e.g. planar = 5.0")
@@ -174,7 +179,7 @@ class TrainConfig:
             if term not in TERM_NAMES:
                 raise unknown_name("reward term", term, TERM_NAMES)
         for name, minimum in (("episodes", 1), ("steps", 1), ("envs", 1), ("keep_checkpoints", 1),
-                              ("log_every_steps", 1), ("torch_threads", 1)):
+                              ("log_every_steps", 1), ("torch_threads", 1), ("update_threads", 0)):
             if getattr(self, name) < minimum:
                 raise InputError(f"{name} must be >= {minimum}, got {getattr(self, name)}")
         if self.ppo.mirror_policy and self.ppo.use_sde:

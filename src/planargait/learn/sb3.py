@@ -91,7 +91,8 @@ def _policy_spec(config: TrainConfig) -> tuple[Any, dict[str, Any]]:
 
             policy = MirrorActorCriticPolicy
         return policy, dict(log_std_init=s.log_std_init, ortho_init=False, activation_fn=torch.nn.ReLU,
-                            net_arch=dict(pi=list(s.net_arch), vf=list(s.net_arch)))
+                            net_arch=dict(pi=list(s.net_arch), vf=list(s.net_arch)),
+                            optimizer_kwargs=dict(eps=1e-5, fused=True) if s.fused_adam else None)
     s = config.sac
     return SAC.policy_aliases["MlpPolicy"], dict(log_std_init=s.log_std_init, net_arch=list(s.net_arch))
 
@@ -101,7 +102,8 @@ def build_model(config: TrainConfig, venv):
     if config.algo == "ppo":
         s = config.ppo
         return PPO(
-            policy, venv, learning_rate=s.learning_rate, n_steps=s.n_steps, batch_size=s.batch_size,
+            policy, venv, learning_rate=linear_schedule(s.learning_rate) if s.learning_rate_decay else s.learning_rate,
+            n_steps=s.n_steps, batch_size=s.batch_size,
             n_epochs=s.n_epochs, gamma=s.gamma, gae_lambda=s.gae_lambda, clip_range=linear_schedule(s.clip_range),
             ent_coef=s.ent_coef, vf_coef=s.vf_coef, max_grad_norm=s.max_grad_norm, use_sde=s.use_sde,
             sde_sample_freq=s.sde_sample_freq, seed=config.seed, device="cpu", verbose=0, policy_kwargs=policy_kwargs,
@@ -216,6 +218,7 @@ class SB3Learner:
         self.config, self.obs_dim, self.act_dim = config, obs_dim, act_dim
         self.venv = build_vec_env(config)
         self.model = build_model(config, self.venv)
+        set_update_threads(self.model, config.update_threads)
         if init is not None:
             warm_start(self.model, self.venv, init)
         self.counters = {"env_steps": 0, "episodes": 0, "updates": 0}
@@ -264,6 +267,24 @@ class SB3Learner:
 
     def close(self) -> None:
         self.venv.close()
+
+
+def set_update_threads(model, threads: int) -> None:
+    """Run the model's updates (``train``) on ``threads`` torch threads (0: leave them as they are);
+    collection keeps the process's own number."""
+    if not threads:
+        return
+    update = model.train
+
+    def threaded_update(*args, **kwargs):
+        before = torch.get_num_threads()
+        torch.set_num_threads(threads)
+        try:
+            return update(*args, **kwargs)
+        finally:
+            torch.set_num_threads(before)
+
+    model.train = threaded_update
 
 
 def warm_start(model, venv, init) -> None:
