@@ -115,10 +115,10 @@ def build_venv(config: TrainConfig, kind: str, n_envs: int, n_workers: int, main
     """The vector env of a candidate, with VecNormalize as ``planargait.learn.sb3.build_vec_env``."""
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
-    from planargait.learn.sb3 import _EnvFactory
+    from planargait.learn.environments import TrainingEnvFactory
     from planargait.learn.vecenv import SharedMemoryVecEnv
 
-    factories = [_EnvFactory(config, rank) for rank in range(n_envs)]
+    factories = [TrainingEnvFactory(config, monitor=True) for _ in range(n_envs)]
     if kind == "dummy":
         venv = DummyVecEnv(factories)
     elif kind in ("shm", "shm_block"):

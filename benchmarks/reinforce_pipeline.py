@@ -21,17 +21,9 @@ from ppo_pipeline import random_limit_steps_per_s
 
 from planargait.learn import TrainConfig
 from planargait.learn.reinforce import Reinforce
-from planargait.learn.sb3 import _EnvFactory
-from planargait.learn.environments import episode_seed, make_training_env
+from planargait.learn.environments import TrainingEnvFactory, episode_seed, make_training_env
 from planargait.learn.reinforce import collect_episodes
 from planargait.learn.vecenv import EnvPool, collect_episodes_pool
-
-
-class _PlainFactory(_EnvFactory):
-    """The training walker without Monitor (as REINFORCE uses it)."""
-
-    def __call__(self):
-        return make_training_env(self.config)
 
 
 def collect_rate(config: TrainConfig, how: str, envs: int, seconds: float) -> float:
@@ -41,7 +33,7 @@ def collect_rate(config: TrainConfig, how: str, envs: int, seconds: float) -> fl
         pool, plain = None, [make_training_env(config) for _ in range(envs)]
     else:
         plain = []
-        pool = EnvPool([_PlainFactory(config, i) for i in range(envs)], n_workers=1,
+        pool = EnvPool([TrainingEnvFactory(config) for _ in range(envs)], n_workers=1,
                        spin_s=0.0 if how == "pool_block" else 0.05)
     steps, batch = 0, 0
 

@@ -35,9 +35,10 @@ from planargait.learn import TrainConfig
 def _policy(config: TrainConfig, n_envs: int):
     from stable_baselines3.common.vec_env import DummyVecEnv
 
-    from planargait.learn.sb3 import _EnvFactory, build_model
+    from planargait.learn.environments import TrainingEnvFactory
+    from planargait.learn.sb3 import build_model
 
-    venv = DummyVecEnv([_EnvFactory(config, 0)])
+    venv = DummyVecEnv([TrainingEnvFactory(config, monitor=True)])
     model = build_model(config, venv)
     return model.policy, venv
 

@@ -39,7 +39,7 @@ def main() -> None:
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
     from planargait.learn import TrainConfig
-    from planargait.learn.sb3 import _EnvFactory
+    from planargait.learn.environments import TrainingEnvFactory
 
     config = TrainConfig(algo="ppo")
     n_steps = config.ppo.n_steps
@@ -47,7 +47,7 @@ def main() -> None:
     print(f"{args.envs} envs x n_steps {n_steps} = {rollout} samples per update, {args.epochs} epochs")
     for batch in args.batch:
         for name, module in (("sb3 (torch)", sb3), ("sbx (jax)", sbx)):
-            venv = VecNormalize(DummyVecEnv([_EnvFactory(config, i) for i in range(args.envs)]), gamma=0.99)
+            venv = VecNormalize(DummyVecEnv([TrainingEnvFactory(config, monitor=True) for _ in range(args.envs)]), gamma=0.99)
             venv.seed(0)
             arch = dict(net_arch=dict(pi=[256, 256], vf=[256, 256]), activation_fn=torch.nn.ReLU)
             if module is sbx:

@@ -4,12 +4,16 @@ Prints env steps/s while training (reinforce, ppo, sac) as a ratio to a loop
 that steps the same walker with random actions, measured in the same run, and
 the wall time per 1,000 REINFORCE episodes with what the paper's 500,000 would
 cost here. Targets: reinforce >= 0.7x of one core, with the paper's one update
-per episode and with 8 episodes per update. PPO is also given against the
+per episode and with 8 episodes per update, in this process or with 4 of the 8
+stepped in a worker process (vec_env = shared). PPO is also given against the
 2-core random-action limit (two processes stepping the walker with random
 actions, measured in the same run): target >= 0.4x, for the Zoo settings
 (DummyVecEnv, 4 envs, minibatch 128 x 20 epochs) and for the pipeline of
 configs/humanlike_mirror_fast_ppo.toml (vec_env = shared: one worker process and
-12 of 32 envs here, rollouts of 128 steps, minibatch 512 x 5 epochs).
+16 of 32 envs here, rollouts of 128 steps, minibatch 512 x 5 epochs on 2 torch
+threads, fused Adam). The 2-core limit is measured right before and right after
+the fast run and averaged, because other tenants of the host move it by up to 30 %
+within a minute.
 
 Run on a quiet machine (pause background training: kill -STOP / -CONT):
 .venv/bin/python benchmarks/train_throughput.py [--steps N]
@@ -79,31 +83,44 @@ def main() -> None:
         long_rate, _ = training_steps_per_s(
             TrainConfig(algo="reinforce", episodes=max(args.steps // 1000, 4), envs=1, checkpoint_every_s=1e9,
                         env={"terminate_when_unhealthy": False}), Path(tmp) / "reinforce_long")
+        # The 8 episodes of an update stepped 4 here and 4 in a worker process (vec_env = shared).
+        pooled = dict(envs=8, vec_env="shared", vec_workers=1, vec_main_envs=4, checkpoint_every_s=1e9)
+        pooled_rate, _ = training_steps_per_s(
+            TrainConfig(algo="reinforce", episodes=800, **pooled), Path(tmp) / "reinforce8_shared")
+        pooled_long_rate, _ = training_steps_per_s(
+            TrainConfig(algo="reinforce", episodes=max(args.steps // 1000, 16), **pooled,
+                        env={"terminate_when_unhealthy": False}), Path(tmp) / "reinforce8_shared_long")
         ppo_rate, _ = training_steps_per_s(
             TrainConfig(algo="ppo", steps=args.steps, envs=4, checkpoint_every_s=1e9), Path(tmp) / "ppo")
         fast = apply_overrides(
             load_config_file(Path(__file__).resolve().parents[1] / "configs" / "humanlike_mirror_fast_ppo.toml"),
             [f"steps={max(args.steps, 16 * 128 * 32)}", "checkpoint_every_s=1e9"])
+        limit_steps = max(args.steps // 4, 2000)
+        limit_before = random_limit_steps_per_s(fast, limit_steps)
         fast_rate, _ = training_steps_per_s(fast, Path(tmp) / "ppo_fast")
-        two_core = random_limit_steps_per_s(fast, max(args.steps // 4, 2000))
+        limit_after = random_limit_steps_per_s(fast, limit_steps)
+        two_core = (limit_before + limit_after) / 2
         sac = apply_overrides(TrainConfig(algo="sac", steps=args.steps // 4, envs=1, checkpoint_every_s=1e9),
                               [f"sac.learning_starts={args.steps // 16}"])
         sac_rate, _ = training_steps_per_s(sac, Path(tmp) / "sac")
     print(f"random actions, one env:                     {random_rate:8.0f} steps/s (episodes end at falls)")
     print(f"random actions, one env, 1000-step episodes:  {random_long:8.0f} steps/s")
-    print(f"random actions, 2 processes (2-core limit):   {two_core:8.0f} steps/s")
+    print(f"random actions, 2 processes (2-core limit):   {two_core:8.0f} steps/s "
+          f"({limit_before:.0f} before the fast run, {limit_after:.0f} after)")
     rows = (
         ("reinforce, short episodes, 1 per update (paper)", reinforce_rate, random_rate, 0.7),
         ("reinforce, short episodes, 8 per update", batched_rate, random_rate, 0.7),
         ("reinforce, 1000-step episodes, 1 per update", long_rate, random_long, 0.7),
+        ("reinforce, short episodes, 8 per update, shared", pooled_rate, random_rate, 0.7),
+        ("reinforce, 1000-step episodes, 8 per update, shared", pooled_long_rate, random_long, 0.7),
         ("ppo, Zoo settings (4 envs)", ppo_rate, random_rate, None),
         ("sac, Zoo settings", sac_rate, random_rate, None),
     )
     for name, rate, reference, target in rows:
         goal = f"(target >= {target}x)" if target else ""
-        print(f"{name:45s} {rate:8.0f} steps/s = {rate / reference:5.2f}x {goal}")
+        print(f"{name:52s} {rate:8.0f} steps/s = {rate / reference:5.2f}x {goal}")
     for name, rate in (("ppo, Zoo settings (4 envs)", ppo_rate), ("ppo, fast pipeline (humanlike_mirror_fast)", fast_rate)):
-        print(f"{name:45s} {rate:8.0f} steps/s = {rate / two_core:5.2f}x of the 2-core limit (target >= 0.4x)")
+        print(f"{name:52s} {rate:8.0f} steps/s = {rate / two_core:5.2f}x of the 2-core limit (target >= 0.4x)")
     mean_length = counters["env_steps"] / counters["episodes"]
     print(f"reinforce: {per_episode_s * 1000:.0f} s per 1,000 episodes at a mean episode length of "
           f"{mean_length:.0f} steps (early training, falls are quick)")

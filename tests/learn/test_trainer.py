@@ -375,3 +375,22 @@ def test_learning_rate_decay_and_fused_adam_reach_the_ppo_model(decay, fused):
         assert model.policy.optimizer.defaults["eps"] == 1e-5
     finally:
         venv.close()
+
+
+def test_reinforce_on_the_shared_memory_pool_learns_exactly_what_the_in_process_one_does(tmp_path):
+    """REINFORCE with vec_env = shared: the episodes of an update step in a worker and here; same run."""
+    def run(name, *extra):
+        config = apply_overrides(TrainConfig(algo="reinforce", episodes=24, envs=4, env={"max_episode_steps": 60}),
+                                 ["reinforce.policy_hidden=[16]", "reinforce.value_hidden=[8]", *extra])
+        return train(config, out=tmp_path / name, quiet=True)
+
+    dummy = run("dummy")
+    shared = run("shared", "vec_env=shared", "vec_workers=1", "vec_main_envs=2")
+    assert _curve(dummy.run) == _curve(shared.run) and len(_curve(dummy.run)) == 6
+    obs = np.random.default_rng(0).normal(size=(3, 22))
+    np.testing.assert_array_equal(load_policy(dummy.run.path).act(obs), load_policy(shared.run.path).act(obs))
+
+
+def test_reinforce_refuses_the_subproc_vector_env():
+    with pytest.raises(InputError, match="vec_env = subproc is for ppo and sac"):
+        apply_overrides(TrainConfig(algo="reinforce"), ["vec_env=subproc"])

@@ -9,12 +9,12 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 
 from planargait.learn import TrainConfig
 from planargait.learn.runs import TERM_NAMES
-from planargait.learn.sb3 import _EnvFactory
+from planargait.learn.environments import TrainingEnvFactory
 from planargait.learn.vecenv import EnvPool, SharedMemoryVecEnv
 
 
-def _factories(n: int) -> list[_EnvFactory]:
-    return [_EnvFactory(TrainConfig(algo="ppo"), rank) for rank in range(n)]
+def _factories(n: int) -> list[TrainingEnvFactory]:
+    return [TrainingEnvFactory(TrainConfig(algo="ppo"), monitor=True) for _ in range(n)]
 
 
 @pytest.mark.parametrize(("n_workers", "main_block"), [(1, True), (2, False), (0, True)])
@@ -81,10 +81,12 @@ def test_reinforce_collection_on_a_pool_gives_the_same_episodes():
     from planargait.learn.reinforce import collect_episodes
     from planargait.learn.vecenv import collect_episodes_pool
 
-    config = TrainConfig(algo="reinforce", envs=3)
+    # Episodes of at most 18 steps, so that time-outs (with a final observation to bootstrap from) come too:
+    # with a longer limit these seeds fall after 20, 16 and 17 steps.
+    config = TrainConfig(algo="reinforce", envs=3, env={"max_episode_steps": 18})
     seeds = [11, 12, 13]
     envs = [make_training_env(config) for _ in seeds]
-    pool = EnvPool(_factories(4), n_workers=1)
+    pool = EnvPool([TrainingEnvFactory(config) for _ in range(4)], n_workers=1)
     try:
         expected = collect_episodes(envs, Reinforce(22, 6, config.reinforce, seed=5), seeds)
         got = collect_episodes_pool(pool, Reinforce(22, 6, config.reinforce, seed=5), seeds)
@@ -98,4 +100,9 @@ def test_reinforce_collection_on_a_pool_gives_the_same_episodes():
         np.testing.assert_array_equal(a.actions, b.actions)
         np.testing.assert_array_equal(a.rewards, b.rewards)
         assert a.terminated == b.terminated
+        if a.terminated:
+            assert a.final_obs is None and b.final_obs is None
+        else:
+            np.testing.assert_array_equal(a.final_obs, b.final_obs)
         assert a.terms == pytest.approx(b.terms, rel=1e-12, abs=1e-12)
+    assert {e.terminated for e in expected} == {True, False}

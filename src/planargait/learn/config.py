@@ -149,8 +149,9 @@ class TrainConfig:
     episodes: int = _f(200, "reinforce budget in episodes (paper: 500000, see --paper-budget)")
     steps: int = _f(100_000, "ppo/sac budget in environment steps (the Zoo used 2e6 for PPO)")
     envs: int = _f(1, "parallel environments (reinforce: episodes per update; ppo/sac: vector env size)")
-    vec_env: str = _f("dummy", "ppo/sac vector env: dummy (in-process), subproc (SB3, one process per env) or "
-                               "shared (planargait.learn.vecenv: vec_workers processes on shared memory, lean infos)")
+    vec_env: str = _f("dummy", "vector env: dummy (in-process), subproc (SB3, one process per env; ppo/sac) or "
+                               "shared (planargait.learn.vecenv: vec_workers processes on shared memory, lean infos; "
+                               "for reinforce, the envs episodes of an update step there)")
     vec_workers: int = _f(1, "vec_env = shared: worker processes (besides the block of envs stepped in this process)")
     vec_main_envs: int = _f(0, "vec_env = shared: envs stepped in this process (0: an equal share); fewer leave it "
                                "time for the policy and the update")
@@ -188,6 +189,9 @@ class TrainConfig:
             raise InputError("init_from (a warm start) is for ppo and sac; leave it empty for reinforce")
         if self.vec_env not in VEC_ENVS:
             raise unknown_name("vec_env", self.vec_env, VEC_ENVS)
+        if self.algo == "reinforce" and self.vec_env == "subproc":
+            raise InputError("vec_env = subproc is for ppo and sac; reinforce steps its episodes in-process (dummy) "
+                             "or on shared memory (shared)")
         if self.vec_env == "shared" and not 0 <= self.vec_workers < self.envs:
             raise InputError(f"vec_workers must be in 0..{self.envs - 1} (envs - 1) with vec_env = shared, "
                              f"got {self.vec_workers}")

@@ -22,6 +22,22 @@ def make_training_env(config: TrainConfig):
     return make_env(config, **({} if "gait_info" in config.env else {"gait_info": False}))
 
 
+class TrainingEnvFactory:
+    """Picklable constructor of the training walker, for worker processes (each builds its own
+    PyBullet client); ``monitor`` wraps it in SB3's Monitor (episode returns in ``info``)."""
+
+    def __init__(self, config: TrainConfig, monitor: bool = False) -> None:
+        self.config, self.monitor = config, monitor
+
+    def __call__(self):
+        env = make_training_env(self.config)
+        if self.monitor:
+            from stable_baselines3.common.monitor import Monitor
+
+            env = Monitor(env)
+        return env
+
+
 def episode_seed(seed: int, episode: int) -> int:
     """The reset seed of episode ``episode``: a function of the counters, so resume repeats it."""
     return int(np.random.SeedSequence([seed, episode]).generate_state(1)[0])

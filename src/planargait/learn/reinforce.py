@@ -488,12 +488,23 @@ class ReinforceLearner:
         from planargait.learn.environments import episode_seed, make_training_env
 
         config, counters = self.config, self.counters
-        envs = [make_training_env(config) for _ in range(config.envs)]
+        pool, envs = None, []
+        if config.vec_env == "shared":
+            from planargait.learn.environments import TrainingEnvFactory
+            from planargait.learn.vecenv import EnvPool, collect_episodes_pool
+
+            pool = EnvPool([TrainingEnvFactory(config) for _ in range(config.envs)], n_workers=config.vec_workers,
+                           main_envs=config.vec_main_envs or None, torch_threads=config.torch_threads)
+        else:
+            envs = [make_training_env(config) for _ in range(config.envs)]
         try:
             while counters["episodes"] < config.episodes and not session.stop.requested:
                 batch = min(config.envs, config.episodes - counters["episodes"])
                 seeds = [episode_seed(config.seed, counters["episodes"] + k) for k in range(batch)]
-                episodes = collect_episodes(envs[:batch], self.algorithm, seeds)
+                if pool is None:
+                    episodes = collect_episodes(envs[:batch], self.algorithm, seeds)
+                else:
+                    episodes = collect_episodes_pool(pool, self.algorithm, seeds)
                 try:
                     losses = self.algorithm.update(episodes)
                 except TrainingDiverged as error:
@@ -507,6 +518,8 @@ class ReinforceLearner:
         finally:
             for env in envs:
                 env.close()
+            if pool is not None:
+                pool.close()
 
     def _diverged(self, session, what: str) -> TrainingDiverged:
         """Write a final checkpoint if the learner is still valid, and say where to resume from."""

@@ -16,7 +16,6 @@ import torch
 from stable_baselines3 import PPO, SAC
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.logger import KVWriter, Logger
-from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
 from gymnasium import spaces
@@ -24,7 +23,7 @@ from gymnasium import spaces
 from planargait.errors import InputError, TrainingDiverged
 from planargait.learn import artifacts
 from planargait.learn.config import TrainConfig
-from planargait.learn.environments import episode_seed, make_training_env
+from planargait.learn.environments import TrainingEnvFactory, episode_seed
 from planargait.learn.session import TrainingSession
 from planargait.sim.rewards import TERM_NAMES
 
@@ -47,19 +46,9 @@ def linear_schedule(initial: float):
     return schedule
 
 
-class _EnvFactory:
-    """Picklable env constructor (subprocess workers build their own PyBullet client)."""
-
-    def __init__(self, config: TrainConfig, rank: int) -> None:
-        self.config, self.rank = config, rank
-
-    def __call__(self):
-        return Monitor(make_training_env(self.config))
-
-
 def build_vec_env(config: TrainConfig, n_envs: int | None = None):
     n_envs = n_envs or config.envs
-    factories = [_EnvFactory(config, rank) for rank in range(n_envs)]
+    factories = [TrainingEnvFactory(config, monitor=True) for _ in range(n_envs)]
     if config.vec_env == "shared":
         from planargait.learn.vecenv import SharedMemoryVecEnv
 

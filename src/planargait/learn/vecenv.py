@@ -36,7 +36,7 @@ resets continue that env's own generator, so a pool gives the same episodes as
 
 Workers start with ``forkserver`` (default) or ``spawn``, never ``fork``: a
 PyBullet client, torch's thread pool and open files in the parent are not
-fork-safe. Env factories must be picklable (``planargait.learn.sb3._EnvFactory``
+fork-safe. Env factories must be picklable (``planargait.learn.environments.TrainingEnvFactory``
 is), and scripts that build a pool need an ``if __name__ == "__main__":`` guard.
 The doorbells rely on x86's store order (data written before the counter).
 """
@@ -532,6 +532,7 @@ def collect_episodes_pool(pool: EnvPool, learner: Any, seeds: Sequence[int]) -> 
         Episode(obs=np.array(normed[i], np.float32), actions=np.array(taken[i], np.float32),
                 rewards=np.array(rewards[i]),
                 terms={t: float(ends[i].info.get(f"{SUM_PREFIX}{t}", 0.0)) for t in TERM_NAMES},
-                terminated=ends[i].terminated, raw_obs=np.array(raw[i]))
+                terminated=ends[i].terminated, raw_obs=np.array(raw[i]),
+                final_obs=None if ends[i].terminated else learner.normalize(ends[i].terminal_obs[None])[0])
         for i in range(n)
     ]
