@@ -47,6 +47,14 @@ def main() -> None:
     parser.add_argument("--no-evaluate", action="store_true", help="record training only (curves, no gait)")
     args = parser.parse_args()
     target = RECORDS / args.name
+    # The evaluation comes first, so that an interrupted or failed one leaves no partial record.
+    evaluation = None
+    if not args.no_evaluate:
+        evaluation = args.run / f"evaluation-{args.seed}-{args.episodes}"
+        if not (evaluation / "gait.json").is_file():
+            from planargait.evaluate import evaluate
+
+            evaluate(args.run, out=evaluation, episodes=args.episodes, seed=args.seed, figures=False)
     target.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(args.run / "config.toml", target / "config.toml")
     metrics = (args.run / "metrics.csv").read_text()
@@ -57,14 +65,9 @@ def main() -> None:
     atomic_write_text(target / "pipeline.json", json.dumps({
         "env_steps": steps, "wall_time_s": wall,
         "steps_per_s": (steps - first_steps) / max(wall - first_wall, 1e-9)}, indent=2) + "\n")
-    if args.no_evaluate:
+    if evaluation is None:
         print(f"recorded {args.run} as {target} (training only)")
         return
-    evaluation = args.run / f"evaluation-{args.seed}-{args.episodes}"
-    if not (evaluation / "gait.json").is_file():
-        from planargait.evaluate import evaluate
-
-        evaluate(args.run, out=evaluation, episodes=args.episodes, seed=args.seed, figures=False)
     (target / "evaluation").mkdir(exist_ok=True)
     for name in ("episodes.csv", "gait.json"):
         shutil.copyfile(evaluation / name, target / "evaluation" / name)
