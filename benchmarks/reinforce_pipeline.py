@@ -23,7 +23,8 @@ from planargait.learn import TrainConfig
 from planargait.learn.reinforce import Reinforce
 from planargait.learn.environments import TrainingEnvFactory, episode_seed, make_training_env
 from planargait.learn.reinforce import collect_episodes
-from planargait.learn.vecenv import EnvPool, collect_episodes_pool
+from planargait.learn.reinforce import collect_episodes_pool
+from planargait.learn.vecenv import EnvPool
 
 
 def collect_rate(config: TrainConfig, how: str, envs: int, seconds: float) -> float:

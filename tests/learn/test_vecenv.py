@@ -79,7 +79,7 @@ def test_reinforce_collection_on_a_pool_gives_the_same_episodes():
     from planargait.learn.reinforce import Reinforce
     from planargait.learn.environments import make_training_env
     from planargait.learn.reinforce import collect_episodes
-    from planargait.learn.vecenv import collect_episodes_pool
+    from planargait.learn.reinforce import collect_episodes_pool
 
     # Episodes of at most 18 steps, so that time-outs (with a final observation to bootstrap from) come too:
     # with a longer limit these seeds fall after 20, 16 and 17 steps.

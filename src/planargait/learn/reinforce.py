@@ -31,7 +31,9 @@ log-probability is of the unclipped sample.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 import torch
@@ -41,6 +43,9 @@ from torch import nn
 
 from planargait.errors import TrainingDiverged
 from planargait.learn.config import ReinforceConfig
+
+if TYPE_CHECKING:
+    from planargait.learn.vecenv import EnvPool, EpisodeEnd
 
 _ACTIVATIONS = {"tanh": nn.Tanh, "relu": nn.ReLU, "elu": nn.ELU}
 _HALF_LOG_2PI = 0.5 * math.log(2.0 * math.pi)
@@ -473,6 +478,56 @@ def collect_episodes(envs: list, learner: Reinforce, seeds: list[int]) -> list[E
     ]
 
 
+def collect_episodes_pool(pool: EnvPool, learner: Reinforce, seeds: Sequence[int]) -> list[Episode]:
+    """REINFORCE's ``collect_episodes`` on a pool: one episode in each of the first ``len(seeds)`` envs.
+
+    The same episodes as :func:`collect_episodes` with the
+    same seeds and learner state (the policy samples the active envs in the same
+    order, in this process); the envs step in the pool's lanes, and the reward
+    terms are summed there.
+    """
+    from planargait.learn.vecenv import SUM_PREFIX
+    from planargait.sim.rewards import TERM_NAMES
+
+    n = len(seeds)
+    if n > pool.n_envs:
+        raise ValueError(f"{n} episodes at once, the pool has {pool.n_envs} envs")
+    pool.set_auto_reset(False)
+    pool.reset([*seeds, *([None] * (pool.n_envs - n))])
+    act_dim = int(np.prod(pool.action_space.shape))
+    active = np.zeros(pool.n_envs, dtype=bool)
+    active[:n] = True
+    actions = np.zeros((pool.n_envs, act_dim), dtype=np.float32)
+    raw: list[list[np.ndarray]] = [[] for _ in range(n)]
+    normed: list[list[np.ndarray]] = [[] for _ in range(n)]
+    taken: list[list[np.ndarray]] = [[] for _ in range(n)]
+    rewards: list[list[float]] = [[] for _ in range(n)]
+    ends: dict[int, EpisodeEnd] = {}
+    while active.any():
+        rows = np.flatnonzero(active)
+        obs_raw = pool.obs[rows].copy()
+        obs_norm = learner.normalize(obs_raw)
+        sampled = learner.sample(obs_norm)
+        actions[rows] = np.clip(sampled, -1.0, 1.0)
+        for end in pool.step(actions, active=active):
+            ends[end.env] = end
+            active[end.env] = False
+        step_rewards = pool.rewards[rows]
+        for row, i in enumerate(rows):
+            raw[i].append(obs_raw[row])
+            normed[i].append(obs_norm[row])
+            taken[i].append(sampled[row])
+            rewards[i].append(float(step_rewards[row]))
+    return [
+        Episode(obs=np.array(normed[i], np.float32), actions=np.array(taken[i], np.float32),
+                rewards=np.array(rewards[i]),
+                terms={t: float(ends[i].info.get(f"{SUM_PREFIX}{t}", 0.0)) for t in TERM_NAMES},
+                terminated=ends[i].terminated, raw_obs=np.array(raw[i]),
+                final_obs=None if ends[i].terminated else learner.normalize(ends[i].terminal_obs[None])[0])
+        for i in range(n)
+    ]
+
+
 class ReinforceLearner:
     """The paper's REINFORCE on the walker (a :class:`~planargait.learn.learner.Learner`): batches of
     ``config.envs`` episodes collected side by side, one update per batch, budget in episodes."""
@@ -491,7 +546,7 @@ class ReinforceLearner:
         pool, envs = None, []
         if config.vec_env == "shared":
             from planargait.learn.environments import TrainingEnvFactory
-            from planargait.learn.vecenv import EnvPool, collect_episodes_pool
+            from planargait.learn.vecenv import EnvPool
 
             pool = EnvPool([TrainingEnvFactory(config) for _ in range(config.envs)], n_workers=config.vec_workers,
                            main_envs=config.vec_main_envs or None, torch_threads=config.torch_threads)

@@ -28,7 +28,7 @@ at other steps they are empty. planargait's ``_RunCallback`` adds the
 
 The same pool steps only a subset of its envs without auto-reset
 (``EnvPool.step(..., active=mask)`` after ``set_auto_reset(False)``), which is
-what REINFORCE's ``collect_episodes`` needs: see :func:`collect_episodes_pool`.
+what REINFORCE's ``collect_episodes`` needs: see ``planargait.learn.reinforce.collect_episodes_pool``.
 
 Seeding: env ``i`` is reset with ``seeds[i]`` like in ``DummyVecEnv``, and later
 resets continue that env's own generator, so a pool gives the same episodes as
@@ -485,54 +485,3 @@ class SharedMemoryVecEnv(VecEnv):
 
     def get_images(self) -> Sequence[np.ndarray | None]:
         raise NotImplementedError("SharedMemoryVecEnv does not render; use DummyVecEnv to render")
-
-
-def collect_episodes_pool(pool: EnvPool, learner: Any, seeds: Sequence[int]) -> list[Any]:
-    """REINFORCE's ``collect_episodes`` on a pool: one episode in each of the first ``len(seeds)`` envs.
-
-    The same episodes as ``planargait.learn.trainer.collect_episodes`` with the
-    same seeds and learner state (the policy samples the active envs in the same
-    order, in this process); the envs step in the pool's lanes, and the reward
-    terms are summed there.
-    """
-    from planargait.learn.reinforce import Episode
-
-    n = len(seeds)
-    if n > pool.n_envs:
-        raise ValueError(f"{n} episodes at once, the pool has {pool.n_envs} envs")
-    pool.set_auto_reset(False)
-    pool.reset([*seeds, *([None] * (pool.n_envs - n))])
-    act_dim = int(np.prod(pool.action_space.shape))
-    active = np.zeros(pool.n_envs, dtype=bool)
-    active[:n] = True
-    actions = np.zeros((pool.n_envs, act_dim), dtype=np.float32)
-    raw: list[list[np.ndarray]] = [[] for _ in range(n)]
-    normed: list[list[np.ndarray]] = [[] for _ in range(n)]
-    taken: list[list[np.ndarray]] = [[] for _ in range(n)]
-    rewards: list[list[float]] = [[] for _ in range(n)]
-    ends: dict[int, EpisodeEnd] = {}
-    while active.any():
-        rows = np.flatnonzero(active)
-        obs_raw = pool.obs[rows].copy()
-        obs_norm = learner.normalize(obs_raw)
-        sampled = learner.sample(obs_norm)
-        actions[rows] = np.clip(sampled, -1.0, 1.0)
-        for end in pool.step(actions, active=active):
-            ends[end.env] = end
-            active[end.env] = False
-        step_rewards = pool.rewards[rows]
-        for row, i in enumerate(rows):
-            raw[i].append(obs_raw[row])
-            normed[i].append(obs_norm[row])
-            taken[i].append(sampled[row])
-            rewards[i].append(float(step_rewards[row]))
-    from planargait.learn.runs import TERM_NAMES
-
-    return [
-        Episode(obs=np.array(normed[i], np.float32), actions=np.array(taken[i], np.float32),
-                rewards=np.array(rewards[i]),
-                terms={t: float(ends[i].info.get(f"{SUM_PREFIX}{t}", 0.0)) for t in TERM_NAMES},
-                terminated=ends[i].terminated, raw_obs=np.array(raw[i]),
-                final_obs=None if ends[i].terminated else learner.normalize(ends[i].terminal_obs[None])[0])
-        for i in range(n)
-    ]
