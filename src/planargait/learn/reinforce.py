@@ -543,23 +543,27 @@ class ReinforceLearner:
         from planargait.learn.environments import episode_seed, make_training_env
 
         config, counters = self.config, self.counters
-        pool, envs = None, []
         if config.vec_env == "shared":
             from planargait.learn.environments import TrainingEnvFactory
             from planargait.learn.vecenv import EnvPool
 
             pool = EnvPool([TrainingEnvFactory(config) for _ in range(config.envs)], n_workers=config.vec_workers,
                            main_envs=config.vec_main_envs or None, torch_threads=config.torch_threads)
+            closers = [pool]
+
+            def collect(seeds: list[int]) -> list[Episode]:
+                return collect_episodes_pool(pool, self.algorithm, seeds)
         else:
             envs = [make_training_env(config) for _ in range(config.envs)]
+            closers = envs
+
+            def collect(seeds: list[int]) -> list[Episode]:
+                return collect_episodes(envs[:len(seeds)], self.algorithm, seeds)
         try:
             while counters["episodes"] < config.episodes and not session.stop.requested:
                 batch = min(config.envs, config.episodes - counters["episodes"])
                 seeds = [episode_seed(config.seed, counters["episodes"] + k) for k in range(batch)]
-                if pool is None:
-                    episodes = collect_episodes(envs[:batch], self.algorithm, seeds)
-                else:
-                    episodes = collect_episodes_pool(pool, self.algorithm, seeds)
+                episodes = collect(seeds)
                 try:
                     losses = self.algorithm.update(episodes)
                 except TrainingDiverged as error:
@@ -571,10 +575,8 @@ class ReinforceLearner:
                 if session.checkpoint_due():
                     session.save_checkpoint(self.state_dict(), counters["env_steps"])
         finally:
-            for env in envs:
-                env.close()
-            if pool is not None:
-                pool.close()
+            for closer in closers:
+                closer.close()
 
     def _diverged(self, session, what: str) -> TrainingDiverged:
         """Write a final checkpoint if the learner is still valid, and say where to resume from."""
