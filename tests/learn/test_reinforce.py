@@ -212,3 +212,27 @@ def test_value_targets_follow_the_returns_without_moving_the_baseline():
     learner._rescale_returns(np.array([500.0, 700.0, 900.0]))
     np.testing.assert_allclose(learner.state_values(obs), before, rtol=1e-5, atol=1e-3)
     assert learner.return_scale.mean > 20.0 and learner.return_scale.sd > np.sqrt(200 / 3)
+
+
+@pytest.mark.parametrize("centering", [True, False])
+def test_advantage_scaling_keeps_the_sign_of_a_better_episode_without_centering(monkeypatch, centering):
+    import planargait.learn.reinforce as reinforce_module
+    seen = []
+
+    def capture(log_probs, values, advantages, targets, lengths, reduction):
+        seen.append(advantages.detach().clone())
+        return reinforce_losses(log_probs, values, advantages, targets, lengths, reduction)
+
+    monkeypatch.setattr(reinforce_module, "reinforce_losses", capture)
+    config = ReinforceConfig(gamma=0.99, value_norm=False, normalize_advantages=True, advantage_centering=centering)
+    learner = Reinforce(22, 6, config, seed=0)
+    with torch.no_grad():  # V = 0 everywhere: every step of a reward-1 episode is better than expected
+        learner.value.output_layer.weight.zero_()
+        learner.value.output_layer.bias.zero_()
+    learner.update(collect_episodes([ConstantReward(horizon=50)], learner, [0]))
+    advantages = seen[0]
+    assert advantages.std().item() == pytest.approx(1.0, rel=1e-3)
+    if centering:  # the episode's surplus is removed: half its steps look worse than expected
+        assert abs(advantages.mean().item()) < 1e-5 and (advantages < 0).any()
+    else:
+        assert (advantages > 0).all()

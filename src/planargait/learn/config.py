@@ -65,7 +65,9 @@ class ReinforceConfig:
     bootstrap_truncation: bool = _f(True, "a time-out is not a fall: G at truncation is V(S_T), not 0 "
                                           "(off before 0.3)")
     loss_reduction: str = _f("sum", "per-episode loss: sum over steps (the paper) or mean")
-    normalize_advantages: bool = _f(False, "standardise G_t - V(S_t) within each update (open; off)")
+    normalize_advantages: bool = _f(False, "scale G_t - V(S_t) by its sd within each update (open; off)")
+    advantage_centering: bool = _f(True, "with normalize_advantages, also subtract the update's mean advantage; "
+                                         "false keeps its sign, which one episode per update needs")
     max_grad_norm: float = _f(0.0, "clip gradient norms to this value; 0 = no clipping (open; off)")
     normalize_obs: bool = _f(False, "running mean/std observation normalisation (open; off)")
 

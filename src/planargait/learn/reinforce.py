@@ -357,7 +357,9 @@ class Reinforce:
         scaled_values = self.value(obs)
         advantages = returns - (scale_mean + scale_sd * scaled_values.detach())
         if config.normalize_advantages and advantages.numel() > 1:
-            advantages = (advantages - advantages.mean()) / (advantages.std() + 1e-8)
+            if config.advantage_centering:
+                advantages = advantages - advantages.mean()
+            advantages = advantages / (advantages.std() + 1e-8)
         log_probs = self.policy.log_prob(obs, actions)
         policy_loss, value_loss = reinforce_losses(log_probs, scaled_values, advantages, targets, lengths,
                                                    config.loss_reduction)
