@@ -17,7 +17,7 @@ from collections import defaultdict
 from pathlib import Path
 
 from planargait.evaluate import aggregate
-from planargait.gait.reference import PAPER_PV, human_reference_pv
+from planargait.gait.reference import PAPER_PV, human_kinematic_reference, human_reference_pv
 from planargait.learn.config import load_config_file
 
 ROWS = [
@@ -37,6 +37,17 @@ ROWS = [
     # Far from 1 when the feet land unevenly, as in a two-footed hop that meets every event target.
     ("step-time ratio L / R", lambda g: g["symmetry"]["step_time_ratio"], lambda s: s["symmetry"]["step_time_ratio"]),
     ("cost of transport", lambda g: g["cost_of_transport"], lambda s: s["cost_of_transport"]),
+    # Kinematic likeness against the bundled human trials (SPEC 2.6).
+    *((f"{segment} waveform RMS (deg) / r, L / R",
+       (lambda seg: lambda g: [v for k in ("left", "right")
+                               for v in (g["legs"][k]["waveform_rms_deg"][seg], g["legs"][k]["waveform_r"][seg])])(segment),
+       (lambda seg: lambda s: [v for k in ("left", "right")
+                               for v in (s["legs"][k]["waveform_rms_deg"][seg], s["legs"][k]["waveform_r"][seg])])(segment))
+      for segment in ("thigh", "shank", "foot")),
+    ("knee peak (deg) L / R", lambda g: [g["legs"][k]["knee_peak_deg"] for k in ("left", "right")],
+     lambda s: [s["legs"][k]["knee_peak_deg"] for k in ("left", "right")]),
+    ("torso pitch mean / range (deg)", lambda g: [g["torso_pitch_mean_deg"], g["torso_pitch_range_deg"]],
+     lambda s: [s["torso_pitch_mean_deg"], s["torso_pitch_range_deg"]]),
 ]
 
 
@@ -93,6 +104,9 @@ def main(args: list[str]) -> None:
     for name in ("walk1", "walk2"):
         print(f"- bundled {name} (whole trial): " + ", ".join(
             f"{leg} {tuple(round(v, 1) for v in values)}" for leg, values in human_reference_pv(name).items()))
+    reference = human_kinematic_reference()
+    print(f"- kinematic reference, {reference.name}: " + ", ".join(
+        f"{key} {mean:.0f} ± {sd:.0f}" for key, (mean, sd) in reference.measures.items()))
 
 
 if __name__ == "__main__":

@@ -11,7 +11,8 @@ import pytest
 from planargait.gait.synthetic import synthetic_trajectory
 from planargait.gait.trajectory import save_trajectory
 
-OUTPUTS = {"gait.json", "cycles.csv", "elevation_loop.png", "elevation_loop.svg", "elevation_cycle.png", "elevation_cycle.svg"}
+OUTPUTS = {"gait.json", "cycles.csv", "elevation_loop.png", "elevation_loop.svg", "elevation_cycle.png", "elevation_cycle.svg",
+           "kinematics.png", "kinematics.svg"}
 
 
 def run(*args, cwd=None):
@@ -32,6 +33,31 @@ def test_analyze_bundled_trial(tmp_path):
     assert "CC BY 4.0" in " ".join(data["notes"])
     rows = (tmp_path / "out" / "cycles.csv").read_text().splitlines()
     assert rows[0].startswith("leg,cycle,basis") and len(rows) == 3
+
+
+def test_analyze_a_c3d_file(tmp_path):
+    """The bundled walk1 written as C3D (Z up, as lab systems write it) analyses like the TRC."""
+    import ezc3d
+
+    from planargait.gait.reference import human_trial_path
+    from planargait.gait.trc import read_trc
+
+    trc = read_trc(human_trial_path("walk1"))
+    c3d = ezc3d.c3d()
+    c3d["parameters"]["POINT"]["RATE"]["value"] = [trc.rate_hz]
+    c3d["parameters"]["POINT"]["LABELS"]["value"] = tuple(trc.markers)
+    c3d["parameters"]["POINT"]["UNITS"]["value"] = ["mm"]
+    points = np.ones((4, len(trc.markers), trc.t_s.shape[0]))
+    for index, xyz in enumerate(trc.markers.values()):
+        points[:3, index] = np.stack([xyz[:, 0], -xyz[:, 2], xyz[:, 1]]) * 1000.0
+    c3d["data"]["points"] = points
+    c3d.write(str(tmp_path / "walk1.c3d"))
+    result = run("analyze", str(tmp_path / "walk1.c3d"), "--out", str(tmp_path / "out"))
+    assert result.returncode == 0, result.stderr
+    assert {p.name for p in (tmp_path / "out").iterdir()} == OUTPUTS
+    data = json.loads((tmp_path / "out" / "gait.json").read_text())
+    assert 0.85 < data["legs"]["left"]["pv"][2] < 1.3 and data["legs"]["left"]["waveform_r"]["thigh"] > 0.99
+    assert "Kinematics against human" in result.stdout
 
 
 def test_analyze_synthetic_trajectory(tmp_path):
@@ -60,7 +86,9 @@ def _bad_inputs(tmp_path):
     trc_no_markers.write_text("PathFileType\t4\nDataRate\tUnits\n100\tmm\nFrame#\tTime\tA\n\tX1\tY1\tZ1\n1\t0\t1\t2\t3\n")
     (tmp_path / "garbage.npz").write_bytes(b"not a zip file at all")
     (tmp_path / "notes.txt").write_text("hello")
+    (tmp_path / "text.c3d").write_text("hello")
     cases = {
+        "not a c3d": (str(tmp_path / "text.c3d"), "not a readable C3D file"),
         "missing file": (str(tmp_path / "missing.trc"), "no such file"),
         "unknown extension": (str(tmp_path / "notes.txt"), "unknown file type"),
         "trc without the markers": (str(trc_no_markers), "not in the file"),
@@ -75,7 +103,7 @@ def _bad_inputs(tmp_path):
 
 @pytest.mark.parametrize(
     "case",
-    ["missing file", "unknown extension", "trc without the markers", "not an npz", "standing still",
+    ["missing file", "unknown extension", "not a c3d", "trc without the markers", "not an npz", "standing still",
      "too few samples", "all NaN", "unknown bundled trial"],
 )
 def test_bad_input_one_line_exit_2_no_output(tmp_path, case):

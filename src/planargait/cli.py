@@ -16,6 +16,7 @@ from rich.table import Table
 
 from planargait import __version__
 from planargait.errors import InputError, PlanarGaitError
+from planargait.gait.angles import SEGMENT_NAMES
 from planargait.gait.reference import PAPER_PV, human_reference_pv
 from planargait.gait.report import CYCLE_BASES, GaitReport
 
@@ -55,11 +56,11 @@ def _parse_markers(items: list[str]) -> dict[str, str]:
 
 @app.command()
 def analyze(
-    path: Annotated[str, typer.Argument(help="A .trc marker file, a trajectory.npz, or human:walk1 / human:walk2 (bundled).")],
+    path: Annotated[str, typer.Argument(help="A .trc or .c3d marker file, a trajectory.npz, or human:walk1 / human:walk2 (bundled).")],
     out: Annotated[Path | None, typer.Option("--out", help="Output folder (default: ./<file stem>_gait).")] = None,
-    marker: Annotated[list[str], typer.Option("--marker", help="Marker mapping KEY=NAME, KEY one of left.hip, left.knee, left.ankle, left.heel, left.toe (same for right), sacrum (NAME[,NAME]). Repeatable.")] = [],  # noqa: B006
-    up_axis: Annotated[str, typer.Option(help="Vertical axis of a .trc file (OpenSim: Y).")] = "Y",
-    forward_axis: Annotated[str, typer.Option(help="Walking direction of a .trc file: auto, or +X, -Z, ...")] = "auto",
+    marker: Annotated[list[str], typer.Option("--marker", help="Marker mapping KEY=NAME, KEY one of left.hip, left.knee, left.ankle, left.heel, left.toe (same for right), sacrum (NAME[,NAME]), trunk (the marker above the sacrum for torso pitch; default C7). Repeatable.")] = [],  # noqa: B006
+    up_axis: Annotated[str, typer.Option(help="Vertical axis of a marker file: auto (.trc: Y, as OpenSim writes; .c3d: Z, as most lab systems write), X, Y or Z.")] = "auto",
+    forward_axis: Annotated[str, typer.Option(help="Walking direction of a marker file: auto, or +X, -Z, ...")] = "auto",
     max_gap: Annotated[int, typer.Option(help="Longest marker gap (frames) filled by linear interpolation.")] = 10,
     debounce: Annotated[int, typer.Option(help="Steps a contact change must hold to count (trajectory.npz; 1 = none).")] = 3,
     cycles: Annotated[str, typer.Option(help=f"Cycle basis: {', '.join(CYCLE_BASES)}.")] = "auto",
@@ -356,8 +357,35 @@ def print_report(report: GaitReport) -> None:
     for label, value in rows:
         gait.add_row(label, value)
     console.print(gait)
+    print_kinematics(report)
     for note in report.notes:
         console.print(f"[dim]note: {note}[/dim]")
+
+
+def print_kinematics(report: GaitReport) -> None:
+    """Per leg: waveform RMS and r against the human reference, and the joint measures beside the human's."""
+    from planargait.gait.reference import human_kinematic_reference
+
+    if report.kinematic_reference is None:
+        return
+    table = Table(title=f"Kinematics against {report.kinematic_reference}", title_justify="left",
+                  caption="RMS (deg) and r of the cycle-mean elevation waveforms; knee flexion = thigh - shank; "
+                          "ankle + = dorsiflexion; knee peak in human level walking 55-65 deg (Perry & Burnfield 2010).",
+                  caption_justify="left")
+    for column in ("", "thigh", "shank", "foot", "knee peak°", "knee load°", "ankle TO°", "hip range°", "u3 vs human°"):
+        table.add_column(column, justify="left" if not column else "right")
+    for leg_name, leg in report.legs.items():
+        rms, r = leg.waveform_rms_deg or {}, leg.waveform_r or {}
+        segments = [f"{_num(rms.get(s), 1)} / {_num(r.get(s), 2)}" if rms else "n/a" for s in SEGMENT_NAMES]
+        table.add_row(leg_name, *segments, _num(leg.knee_peak_deg, 0), _num(leg.knee_loading_deg, 0),
+                      _num(leg.ankle_toe_off_deg, 0), _num(leg.hip_range_deg, 0), _num(leg.u3_reference_angle_deg, 1))
+    human = human_kinematic_reference().measures
+    table.add_row("human", "", "", "", *(f"{human[k][0]:.0f}" for k in
+                  ("knee_peak_deg", "knee_loading_deg", "ankle_toe_off_deg", "hip_range_deg")), "0", style="dim")
+    console.print(table)
+    if report.torso_pitch_mean_deg is not None:
+        console.print(f"torso pitch  {report.torso_pitch_mean_deg:.1f} deg mean (+ forward), "
+                      f"{report.torso_pitch_min_deg:.1f} to {report.torso_pitch_max_deg:.1f} deg")
 
 
 def _num(value: float | None, digits: int, unit: str = "") -> str:

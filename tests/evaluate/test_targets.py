@@ -53,3 +53,22 @@ def test_a_hop_that_meets_every_event_target_is_not_a_walk():
     assert set(unmet_targets(hop, HUMANLIKE_WALK_TARGETS)) >= {"cadence", "step_time_ratio"}
     walk = _summary(SHIPPED / "humanlike-ppo" / "gait.json")
     assert meets_targets(walk, HUMANLIKE_WALK_TARGETS)
+
+
+def test_kinematic_targets_on_the_human_trial_and_on_the_shipped_march():
+    from planargait.evaluate.targets import KINEMATIC_TARGETS
+    from planargait.gait.loading import load_recording
+    from planargait.gait.reference import human_trial_path
+    from planargait.gait.report import gait_report
+
+    human = gait_report(load_recording(human_trial_path("walk1"))).to_dict()
+    # Its joints are the reference's; it has no trunk marker, so the torso cannot be checked.
+    assert unmet_targets(human, KINEMATIC_TARGETS) == ["torso_pitch"]
+    march = copy.deepcopy(human)
+    for leg in ("left", "right"):
+        march["legs"][leg]["knee_peak_deg"] = 137.0  # the shipped humanlike-ppo (issue 15)
+        march["legs"][leg]["waveform_rms_deg"]["thigh"] = 25.0
+    march.update(torso_pitch_min_deg=-31.7, torso_pitch_max_deg=0.0)
+    assert unmet_targets(march, KINEMATIC_TARGETS) == ["thigh_waveform", "knee_peak", "torso_pitch"]
+    march.update(torso_pitch_min_deg=-9.0, torso_pitch_max_deg=4.0)
+    assert "torso_pitch" not in unmet_targets(march, KINEMATIC_TARGETS)

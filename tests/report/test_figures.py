@@ -110,3 +110,23 @@ def test_motion_figure_labels():
     frames = [np.full((60, 80, 3), 200, np.uint8) for _ in range(5)]
     figure = motion_figure(frames, [f"({i})" for i in range(1, 6)], "title")
     assert [t.get_text() for t in figure.texts] == ["(1)", "(2)", "(3)", "(4)", "(5)", "title"]
+
+
+def test_kinematics_figure_draws_both_legs_on_the_human_band():
+    from planargait.gait.reference import human_kinematic_reference
+    from planargait.report.figures import kinematics_figure
+
+    recording, report = _data()
+    figure = kinematics_figure(report.to_dict(), human_kinematic_reference(), "synthetic")
+    assert [a.get_title() for a in figure.axes] == ["thigh elevation", "shank elevation", "foot elevation",
+                                                   "knee flexion (thigh - shank)"]
+    for k, axes in enumerate(figure.axes):
+        labels = [line.get_label() for line in axes.get_lines()]
+        assert sum(label.startswith(("left", "right")) for label in labels) == 2
+        left = next(line for line in axes.get_lines() if line.get_label().startswith("left"))
+        expected = report.legs["left"].waveform_deg
+        values = (np.asarray(expected["thigh"]) - np.asarray(expected["shank"])) if k == 3 \
+            else np.asarray(expected[("thigh", "shank", "foot")[k]])
+        np.testing.assert_allclose(left.get_ydata(), values)
+    assert "RMS" in figure.axes[0].get_lines()[1].get_label()
+    assert "CC BY 4.0" in " ".join(t.get_text() for t in figure.texts)

@@ -16,7 +16,8 @@ def aggregate(reports: list[dict[str, Any]], source: str) -> dict[str, Any]:
     Numbers and lists of numbers are averaged over the reports that have them
     (nulls left out); ``fell`` becomes the share of episodes that fell
     (``falls``, ``fell`` = any fell). Counts are averaged too: ``cycles`` 3.5
-    means 3.5 cycles per episode.
+    means 3.5 cycles per episode. A text that every report shares (the kinematic
+    reference) is kept; texts that differ become null.
     """
     if not reports:
         raise ValueError("no reports to aggregate")
@@ -46,6 +47,8 @@ def _combine(items: list[Any], reduce) -> Any:
     if isinstance(first, list) and all(isinstance(v, (int, float)) for v in first):
         rows = [item for item in items if isinstance(item, list) and len(item) == len(first)]
         return [float(reduce([row[i] for row in rows])) for i in range(len(first))]
+    if isinstance(first, str):
+        return first if all(item == first for item in items) else None
     if isinstance(first, bool):
         return float(reduce([float(bool(v)) for v in items if v is not None]))
     if isinstance(first, (int, float)):

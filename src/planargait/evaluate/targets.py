@@ -80,6 +80,41 @@ WALK_TARGETS: tuple[Target, ...] = (
 HUMANLIKE_WALK_TARGETS = HUMANLIKE_TARGETS + WALK_TARGETS
 
 
+def _segment(key: str, segment: str) -> Callable[[dict[str, Any]], list]:
+    return lambda summary: [(summary["legs"][leg].get(key) or {}).get(segment) for leg in LEGS]
+
+
+def _waveform_target(segment: str) -> Target:
+    def value(summary: dict[str, Any]) -> list:
+        return [list(pair) for pair in zip(_segment("waveform_r", segment)(summary),
+                                           _segment("waveform_rms_deg", segment)(summary))]
+
+    def met(pairs: list) -> bool:
+        return all(r is not None and rms is not None and r >= 0.9 and rms <= 10.0 for r, rms in pairs)
+
+    return Target(f"{segment}_waveform", f"{segment} waveform r >= 0.9 and RMS <= 10 deg against the human, each leg",
+                  value, met)
+
+
+def _torso_pitch(summary: dict[str, Any]) -> list:
+    return [summary.get("torso_pitch_min_deg"), summary.get("torso_pitch_max_deg")]
+
+
+KINEMATIC_TARGETS: tuple[Target, ...] = (
+    *(_waveform_target(segment) for segment in ("thigh", "shank", "foot")),
+    Target("knee_peak", "knee flexion peak 45-75 deg, each leg", _per_leg("knee_peak_deg"),
+           _both(lambda v: 45.0 <= v <= 75.0)),
+    Target("torso_pitch", "torso pitch within +-10 deg (its min and max; episode means)", _torso_pitch,
+           lambda v: all(x is not None for x in v) and -10.0 <= v[0] and v[1] <= 10.0),
+)
+"""The kinematics issue's targets (SPEC 2.6): joints that move like a human's, not only events.
+
+On an evaluation summary the waveform RMS and r are the means over episodes of each
+episode's values, and the torso's min and max the means of each episode's."""
+
+HUMAN_KINEMATICS_TARGETS = HUMANLIKE_WALK_TARGETS + KINEMATIC_TARGETS
+
+
 def check_targets(summary: dict[str, Any], targets: tuple[Target, ...] = HUMANLIKE_TARGETS) -> list[TargetResult]:
     """Each target's value in ``summary`` (an evaluation's ``gait.json``) and whether it is met."""
     results = []

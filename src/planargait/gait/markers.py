@@ -4,6 +4,9 @@ Segment end points come from markers: thigh = hip -> knee, shank = knee ->
 ankle, foot = heel -> toe (SPEC 2.1). The defaults fit the bundled trials
 (``L.GTR``, ``L.Knee``, ``L.Ankle``, ``L.Heel``, ``L.MT5`` and the ``R.`` ones;
 sacrum = mean of ``L.PSIS`` and ``R.PSIS``); any of them can be overridden.
+Torso pitch (+ = leaning forward) is the elevation of the line from the sacrum up
+to a trunk marker (``C7`` by default) from the upward vertical; a file without
+that marker has no torso pitch, unless ``trunk`` is mapped to a marker it has.
 Short gaps (at most ``max_gap_frames``) are filled by linear interpolation;
 longer ones stay NaN and those samples are left out of the measures.
 """
@@ -24,6 +27,7 @@ from planargait.gait.trc import MarkerData
 _SIDE_PREFIX = {"left": "L.", "right": "R."}
 _DEFAULT_SUFFIX = {"hip": "GTR", "knee": "Knee", "ankle": "Ankle", "heel": "Heel", "toe": "MT5"}
 AXES = ("X", "Y", "Z")
+DEFAULT_TRUNK_MARKER = "C7"
 
 
 def default_marker_map() -> dict[str, str]:
@@ -34,6 +38,7 @@ def default_marker_map() -> dict[str, str]:
         for point in POINT_NAMES
     }
     names["sacrum"] = "L.PSIS,R.PSIS"
+    names["trunk"] = DEFAULT_TRUNK_MARKER
     return names
 
 
@@ -44,7 +49,8 @@ class MarkerOptions:
     Attributes:
         marker_map: overrides of :func:`default_marker_map`; ``"sacrum"`` may
             name several markers separated by commas (their mean is used).
-        up_axis: the file's vertical axis (OpenSim: ``"Y"``).
+        up_axis: the file's vertical axis, or ``"auto"``: the format's usual one
+            (OpenSim TRC: Y; C3D: Z).
         forward_axis: ``"auto"`` (the horizontal axis along which the sacrum
             moves most, with its sign) or a signed axis such as ``"+X"``, ``"-Z"``.
         max_gap_frames: longest gap filled by linear interpolation.
@@ -52,7 +58,7 @@ class MarkerOptions:
     """
 
     marker_map: Mapping[str, str] = field(default_factory=dict)
-    up_axis: str = "Y"
+    up_axis: str = "auto"
     forward_axis: str = "auto"
     max_gap_frames: int = 10
     min_stride_s: float = 0.5
@@ -77,9 +83,11 @@ def recording_from_markers(data: MarkerData, options: MarkerOptions | None = Non
     sacrum, _ = _fill_gaps(sacrum, options.max_gap_frames)
     if filled:
         notes.append(f"{filled} missing marker samples filled by linear interpolation (gaps <= {options.max_gap_frames} frames)")
-    rotation = _to_walker_axes(sacrum, options, data.source, notes)
+    rotation = _to_walker_axes(sacrum, options, data.source, notes, data.up_axis_hint)
     points = points @ rotation.T
     sacrum = sacrum @ rotation.T
+    torso_pitch = _torso_pitch_deg(data, names["trunk"], "trunk" in options.marker_map, sacrum, rotation,
+                                   options.max_gap_frames, notes)
     elevation = elevation_angles_deg(points)
     if not np.isfinite(elevation).all(axis=(1, 2)).any():
         raise DegenerateDataError(f"{data.source}: no sample has all elevation angles; check the marker names")
@@ -99,9 +107,25 @@ def recording_from_markers(data: MarkerData, options: MarkerOptions | None = Non
         toe_off=toe_off,
         points_m=points,
         torso_xyz_m=sacrum,
+        torso_pitch_deg=torso_pitch,
         fell=False,
         notes=notes,
     )
+
+
+def _torso_pitch_deg(
+    data: MarkerData, trunk: str, mapped: bool, sacrum: np.ndarray, rotation: np.ndarray, max_gap: int,
+    notes: list[str],
+) -> np.ndarray | None:
+    """Pitch of the sacrum -> trunk-marker line (walker axes), or None when the file lacks the marker."""
+    if trunk not in data.markers:
+        if mapped:
+            _marker(data, trunk)  # names the missing marker and the fix
+        return None
+    top, _ = _fill_gaps(data.markers[trunk], max_gap)
+    top = top @ rotation.T
+    notes.append(f"torso pitch from the sacrum -> {trunk} line")
+    return np.degrees(np.arctan2(top[:, 0] - sacrum[:, 0], top[:, 2] - sacrum[:, 2]))
 
 
 def _resolve_names(overrides: Mapping[str, str]) -> dict[str, str]:
@@ -159,11 +183,16 @@ def _fill_gaps(values: np.ndarray, max_gap: int) -> tuple[np.ndarray, int]:
     return flat.reshape(values.shape), filled
 
 
-def _to_walker_axes(sacrum: np.ndarray, options: MarkerOptions, source: str, notes: list[str]) -> np.ndarray:
+def _to_walker_axes(
+    sacrum: np.ndarray, options: MarkerOptions, source: str, notes: list[str], up_axis_hint: str = "Y"
+) -> np.ndarray:
     """Rotation (3, 3) from file axes to (forward, lateral, up)."""
     up = options.up_axis.strip().upper()
+    if up == "AUTO":
+        up = up_axis_hint
+        notes.append(f"vertical axis {up}, the usual one of the format (set another with --up-axis)")
     if up not in AXES:
-        raise unknown_name("up axis", options.up_axis, AXES)
+        raise unknown_name("up axis", options.up_axis, ("auto", *AXES))
     up_index = AXES.index(up)
     horizontal = [i for i in range(3) if i != up_index]
     spec = options.forward_axis.strip().upper()

@@ -28,6 +28,7 @@ class GaitRecording:
         contact: (T, 2) bool debounced stance, or None.
         points_m: (T, 2, 5, 3) hip, knee, ankle, heel, toe positions, or None.
         torso_xyz_m: (T, 3) torso or pelvis position, or None.
+        torso_pitch_deg: (T,) torso pitch (+ = leaning forward), or None.
         joint_speeds: (T, 6) rad/s, torques: (T, 6) N m, or None.
         mass_kg: total body mass for the cost of transport, or None.
         fell: whether the recording ended in a fall, or None if unknown.
@@ -48,6 +49,7 @@ class GaitRecording:
     contact: np.ndarray | None = None
     points_m: np.ndarray | None = None
     torso_xyz_m: np.ndarray | None = None
+    torso_pitch_deg: np.ndarray | None = None
     joint_speeds: np.ndarray | None = None
     torques: np.ndarray | None = None
     mass_kg: float | None = None

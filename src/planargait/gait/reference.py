@@ -12,7 +12,17 @@ import functools
 from importlib import resources
 from pathlib import Path
 
+import numpy as np
+
 from planargait.errors import unknown_name
+from planargait.gait.kinematics import (
+    KinematicReference,
+    NormativeRange,
+    ankle_angle_deg,
+    cycle_measures,
+    cycle_waveforms,
+    knee_flexion_deg,
+)
 
 HUMAN_ATTRIBUTION = (
     "Human trials: BMC project, Biomechanics and Motor Control Laboratory "
@@ -55,3 +65,54 @@ def human_reference_pv(name: str) -> dict[str, tuple[float, float, float]]:
         leg: tuple(float(v) for v in pca(recording.elevation_deg[:, index]).pv)
         for index, leg in enumerate(("left", "right"))
     }
+
+
+NORMATIVE_KINEMATICS = {
+    "knee_peak_deg": NormativeRange(
+        55.0, 65.0, "level walking: Perry & Burnfield (2010), Gait Analysis: Normal and Pathological Function, "
+                    "2nd ed., about 60 deg in initial swing"),
+    "knee_loading_deg": NormativeRange(
+        15.0, 20.0, "loading response: Perry & Burnfield (2010), 15-20 deg"),
+}
+"""Published ranges beside the bundled trials, which are two trials of one adult."""
+
+
+@functools.lru_cache(maxsize=None)
+def human_kinematic_reference() -> KinematicReference:
+    """Cycle-mean elevation waveforms (mean and sd per point) of every complete
+    heel-strike cycle of both legs of the bundled trials, with their scalar measures."""
+    from planargait.gait.events import cycles_from_strikes
+    from planargait.gait.markers import recording_from_markers
+    from planargait.gait.pca import pca
+    from planargait.gait.trc import read_trc
+
+    waveforms, normals, ankles, contributors = [], [], [], []
+    for name in HUMAN_TRIALS:
+        recording = recording_from_markers(read_trc(human_trial_path(name)))
+        for leg in range(2):
+            angles = recording.elevation_deg[:, leg]
+            spans = cycles_from_strikes(recording.heel_strike[:, leg])
+            if not spans:
+                continue
+            contributors.append(f"{name} {('left', 'right')[leg]}")
+            waveforms.append(cycle_waveforms(angles, spans))
+            pooled = np.concatenate([angles[a:b] for a, b in spans])
+            normals.append(pca(pooled[np.isfinite(pooled).all(axis=1)]).u3)
+            ankles.extend(ankle_angle_deg(angles[recording.toe_off[:, leg]]))
+    cycles = np.concatenate(waveforms)
+    u3 = np.mean(normals, axis=0)
+    measures = {key: (float(values.mean()), float(values.std())) for key, values in cycle_measures(cycles).items()}
+    ankles = np.asarray(ankles, dtype=float)
+    ankles = ankles[np.isfinite(ankles)]
+    measures["ankle_toe_off_deg"] = (float(ankles.mean()), float(ankles.std()))
+    return KinematicReference(
+        name=f"human: {cycles.shape[0]} cycles ({', '.join(contributors)})",
+        mean_deg=cycles.mean(axis=0),
+        sd_deg=cycles.std(axis=0),
+        knee_sd_deg=knee_flexion_deg(cycles).std(axis=0),
+        u3=u3 / np.linalg.norm(u3),
+        cycles=int(cycles.shape[0]),
+        measures=measures,
+        normative=NORMATIVE_KINEMATICS,
+        attribution=HUMAN_ATTRIBUTION,
+    )

@@ -18,6 +18,11 @@ Definitions (beyond SPEC 2.3):
 - duty factor: share of each cycle in stance (contact, or heel strike to toe
   off for marker data), averaged over cycles; above 0.5 means double support.
 - cost of transport: sum |torque x joint speed| dt / (m g distance).
+- kinematic likeness (SPEC 2.6, :mod:`planargait.gait.kinematics`): per leg the
+  cycle-mean elevation waveforms and, against ``kinematic_reference`` (the bundled
+  human trials unless told otherwise), their RMS difference and Pearson r per
+  segment; knee peak and knee at loading, ankle at toe off, hip range, the angle of
+  u3 from the reference's; torso pitch mean, min, max and range.
 """
 
 from __future__ import annotations
@@ -34,6 +39,7 @@ from planargait.atomic import atomic_write_text
 from planargait.errors import DegenerateDataError, unknown_name
 from planargait.gait.angles import LEG_NAMES
 from planargait.gait.events import cycles_from_strikes
+from planargait.gait.kinematics import KinematicReference, leg_kinematics, torso_pitch_summary
 from planargait.gait.pca import MIN_TOTAL_VARIANCE_DEG2, pca
 from planargait.gait.plane import DEG2_TO_RAD2
 from planargait.gait.recording import GaitRecording
@@ -69,6 +75,16 @@ class LegReport:
     step_time_s: float | None = None
     step_length_m: float | None = None
     samples: int = 0
+    # Kinematic likeness (SPEC 2.6).
+    kinematic_cycles: int = 0
+    waveform_deg: dict[str, list[float]] | None = None
+    waveform_rms_deg: dict[str, float] | None = None
+    waveform_r: dict[str, float | None] | None = None
+    knee_peak_deg: float | None = None
+    knee_loading_deg: float | None = None
+    ankle_toe_off_deg: float | None = None
+    hip_range_deg: float | None = None
+    u3_reference_angle_deg: float | None = None
     per_cycle: list[dict[str, Any]] = field(default_factory=list)
 
 
@@ -97,6 +113,11 @@ class GaitReport:
     step_length_m: float | None = None
     step_time_s: float | None = None
     duty_factor: float | None = None
+    torso_pitch_mean_deg: float | None = None
+    torso_pitch_min_deg: float | None = None
+    torso_pitch_max_deg: float | None = None
+    torso_pitch_range_deg: float | None = None
+    kinematic_reference: str | None = None
     notes: list[str] = field(default_factory=list)
 
     def to_dict(self) -> dict[str, Any]:
@@ -127,7 +148,12 @@ def _json_safe(value: Any) -> Any:
     return value
 
 
-def gait_report(recording: GaitRecording, cycles: str = "auto", require_cycles: bool = True) -> GaitReport:
+def gait_report(
+    recording: GaitRecording,
+    cycles: str = "auto",
+    require_cycles: bool = True,
+    kinematic_reference: KinematicReference | str | None = "human",
+) -> GaitReport:
     """Compute the gait report of a recording.
 
     Args:
@@ -137,6 +163,9 @@ def gait_report(recording: GaitRecording, cycles: str = "auto", require_cycles: 
             record as one stretch).
         require_cycles: raise when a leg has no complete cycle; otherwise that
             leg is analysed over the whole record and the report says so.
+        kinematic_reference: what the waveforms are compared against: ``"human"``
+            (the bundled trials), a :class:`KinematicReference`, or None (the
+            kinematic measures without the comparison).
 
     Raises:
         DegenerateDataError: no complete cycle (with ``require_cycles``), or
@@ -144,13 +173,19 @@ def gait_report(recording: GaitRecording, cycles: str = "auto", require_cycles: 
     """
     if cycles not in CYCLE_BASES:
         raise unknown_name("cycle basis", cycles, CYCLE_BASES)
+    if kinematic_reference == "human":
+        from planargait.gait.reference import human_kinematic_reference
+
+        kinematic_reference = human_kinematic_reference()
+    elif isinstance(kinematic_reference, str):
+        raise unknown_name("kinematic reference", kinematic_reference, ("human",))
     notes = list(recording.notes)
     strikes = np.zeros_like(recording.heel_strike)
     legs: dict[str, LegReport] = {}
     for leg, name in enumerate(LEG_NAMES):
         basis, leg_strikes = _cycle_strikes(recording, leg, cycles, require_cycles, notes)
         strikes[:, leg] = leg_strikes
-        legs[name] = _leg_report(recording, leg, basis, leg_strikes)
+        legs[name] = _leg_report(recording, leg, basis, leg_strikes, kinematic_reference)
     steps = _steps(recording, strikes)
     for leg, name in enumerate(LEG_NAMES):
         legs[name].step_time_s = _mean_or_none(steps["time"][leg])
@@ -179,6 +214,8 @@ def gait_report(recording: GaitRecording, cycles: str = "auto", require_cycles: 
         step_length_m=_mean_or_none(all_lengths),
         step_time_s=step_time,
         duty_factor=_mean_or_none([legs[n].duty_factor for n in LEG_NAMES if legs[n].duty_factor is not None]),
+        **torso_pitch_summary(recording.torso_pitch_deg),
+        kinematic_reference=kinematic_reference.name if kinematic_reference is not None else None,
         notes=notes,
     )
 
@@ -220,7 +257,9 @@ def cycle_spans(recording: GaitRecording, leg: int, basis: str) -> list[tuple[in
     return cycles_from_strikes(strikes[:, leg])
 
 
-def _leg_report(recording: GaitRecording, leg: int, basis: str, strikes: np.ndarray) -> LegReport:
+def _leg_report(
+    recording: GaitRecording, leg: int, basis: str, strikes: np.ndarray, reference: KinematicReference | None
+) -> LegReport:
     angles = recording.elevation_deg[:, leg]
     spans = cycle_spans(recording, leg, basis)
     pooled = np.concatenate([angles[a:b] for a, b in spans])
@@ -234,6 +273,8 @@ def _leg_report(recording: GaitRecording, leg: int, basis: str, strikes: np.ndar
     toe_offs = int(recording.toe_off[:, leg].sum())
     flats = _count(recording.flat_foot_strike, leg)
     duties = [c["duty_factor"] for c in per_cycle if c["duty_factor"] is not None]
+    kinematic_spans = spans if basis != "whole" else []
+    kinematics = leg_kinematics(angles, kinematic_spans, recording.toe_off[:, leg], pooled_pca.u3.tolist(), reference)
     return LegReport(
         pv=pooled_pca.pv.tolist(),
         u3=pooled_pca.u3.tolist(),
@@ -256,6 +297,7 @@ def _leg_report(recording: GaitRecording, leg: int, basis: str, strikes: np.ndar
         duty_factor=float(np.mean(duties)) if duties else None,
         samples=pooled_pca.n,
         per_cycle=per_cycle,
+        **kinematics,
     )
 
 

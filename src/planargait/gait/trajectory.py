@@ -4,7 +4,7 @@ Per control step t (T steps, 2 legs): ``t`` (T,), ``elevation`` (T,2,3) deg,
 ``points`` (T,2,5,3) world positions of hip, knee, ankle, heel, toe,
 ``contact`` (T,2) bool, ``contact_s_min`` and ``contact_s_max`` (T,2) (NaN
 without contact), ``heel_strike``, ``toe_off``, ``touchdown``, ``liftoff`` (T,2)
-bool, ``torso_xyz`` (T,3), ``torso_pitch`` (T,), ``joint_angles`` (T,6) rad,
+bool, ``torso_xyz`` (T,3), ``torso_pitch`` (T,) rad (+ = leaning forward), ``joint_angles`` (T,6) rad,
 ``joint_speeds`` (T,6), ``torques`` (T,6) N m, ``actions`` (T,6),
 ``reward_terms`` (T,K) with ``reward_names`` (K,). planargait adds ``qpos`` and
 ``qvel`` (T,9), the walker's generalized coordinates (root x, z, pitch, six
@@ -171,6 +171,7 @@ def recording_from_trajectory(
         contact=contact,
         points_m=_optional(arrays, "points"),
         torso_xyz_m=_optional(arrays, "torso_xyz"),
+        torso_pitch_deg=np.degrees(arrays["torso_pitch"].astype(float)) if "torso_pitch" in arrays else None,
         joint_speeds=_optional(arrays, "joint_speeds"),
         torques=_optional(arrays, "torques"),
         mass_kg=float(arrays["mass_kg"]) if "mass_kg" in arrays else None,

@@ -15,7 +15,7 @@ import numpy as np
 
 from planargait.errors import InputError
 
-_UNIT_TO_M = {"mm": 1e-3, "cm": 1e-2, "m": 1.0}
+UNIT_TO_M = {"mm": 1e-3, "cm": 1e-2, "m": 1.0}
 
 
 @dataclass
@@ -27,12 +27,15 @@ class MarkerData:
         t_s: (T,) times in seconds.
         rate_hz: sampling rate.
         source: the file path.
+        up_axis_hint: the vertical axis that the format usually has (TRC from
+            OpenSim: Y; C3D: Z), used when the options say ``up_axis="auto"``.
     """
 
     markers: dict[str, np.ndarray]
     t_s: np.ndarray
     rate_hz: float
     source: str
+    up_axis_hint: str = "Y"
 
 
 def read_trc(path: str | Path) -> MarkerData:
@@ -48,8 +51,8 @@ def read_trc(path: str | Path) -> MarkerData:
     header = dict(zip(lines[1].rstrip("\r\n").split("\t"), lines[2].rstrip("\r\n").split("\t")))
     rate_hz = _positive_float(header.get("DataRate"), path, "DataRate")
     units = header.get("Units", "mm").strip()
-    if units not in _UNIT_TO_M:
-        raise InputError(f"{path}: unknown Units {units!r}; valid: {', '.join(_UNIT_TO_M)}")
+    if units not in UNIT_TO_M:
+        raise InputError(f"{path}: unknown Units {units!r}; valid: {', '.join(UNIT_TO_M)}")
     names_row = lines[3].rstrip("\r\n").split("\t")
     if len(names_row) < 3 or names_row[0].strip() != "Frame#":
         raise InputError(f"{path}: line 4 must start with 'Frame#' and 'Time' then marker names")
@@ -57,7 +60,7 @@ def read_trc(path: str | Path) -> MarkerData:
     names = [name for name in names if name]
     table = _parse_rows(lines[5:], 2 + 3 * len(names), path)
     table[~np.isfinite(table)] = np.nan
-    scale = _UNIT_TO_M[units]
+    scale = UNIT_TO_M[units]
     markers = {
         name: table[:, 2 + 3 * index : 5 + 3 * index] * scale for index, name in enumerate(names)
     }

@@ -18,9 +18,9 @@ from planargait.gait.events import DEFAULT_MIN_HOLD_STEPS
 from planargait.gait.loading import load_recording
 from planargait.gait.markers import MarkerOptions
 from planargait.gait.recording import GaitRecording
-from planargait.gait.reference import HUMAN_ATTRIBUTION, HUMAN_TRIALS, human_trial_path
+from planargait.gait.reference import HUMAN_ATTRIBUTION, HUMAN_TRIALS, human_kinematic_reference, human_trial_path
 from planargait.gait.report import GaitReport, gait_report
-from planargait.report.figures import cycle_angles_figure, elevation_loop_figure, save_figure
+from planargait.report.figures import cycle_angles_figure, elevation_loop_figure, kinematics_figure, save_figure
 
 BUNDLED_PREFIX = "human:"
 
@@ -69,6 +69,9 @@ def analyze(
         if figures:
             save_figure(elevation_loop_figure(recording, report), staging / "elevation_loop")
             save_figure(cycle_angles_figure(recording, report, reference), staging / "elevation_cycle")
+            save_figure(kinematics_figure(report.to_dict(), human_kinematic_reference(),
+                                          f"Kinematics against the human reference: {Path(report.source).name}"),
+                        staging / "kinematics")
         names = sorted(p.name for p in staging.iterdir())
     return Analysis(recording, report, [out_dir / name for name in names])
 

@@ -22,6 +22,7 @@ from typing import Any, Callable
 from planargait import __version__
 from planargait.atomic import atomic_write_text, staged_folder
 from planargait.errors import InputError
+from planargait.gait.angles import SEGMENT_NAMES
 from planargait.gait.reference import HUMAN_ATTRIBUTION, PAPER_LABELS, PAPER_PV, human_reference_pv
 
 FIGURE_TITLES = {
@@ -29,6 +30,7 @@ FIGURE_TITLES = {
     "elevation_loop": "Elevation angles in 3-D with the least-squares plane (paper Figs. 5 and 7)",
     "elevation_cycle": "Elevation angles over the gait cycle (grey: human)",
     "joint_angles": "Joint angles over the gait cycle (grey: human, from elevation angles)",
+    "kinematics": "Cycle-mean elevation angles and knee flexion on the human band, with RMS and r per segment",
     "contact_pattern": "Foot contact pattern",
     "learning_curves": "Learning curves (paper Figs. 8 and 9)",
 }
@@ -163,6 +165,30 @@ def _leg(key: str, leg: str, index: int | None = None):
     return get
 
 
+def _leg_segment(key: str, leg: str, segment: str):
+    def get(gait: dict) -> Any:
+        return (gait["legs"][leg].get(key) or {}).get(segment)
+
+    return get
+
+
+# Targets of the human reference (SPEC 2.6): r 1 and RMS 0 against it; knee peak about 60 deg
+# (Perry & Burnfield 2010), at loading about 15; torso upright.
+KINEMATIC_METRICS: list[Metric] = [
+    *((f"{segment} waveform RMS, {leg} (deg)", _leg_segment("waveform_rms_deg", leg, segment), 1, "low", 2.0)
+      for segment in SEGMENT_NAMES for leg in ("left", "right")),
+    *((f"{segment} waveform r, {leg}", _leg_segment("waveform_r", leg, segment), 2, "high", 0.05)
+      for segment in SEGMENT_NAMES for leg in ("left", "right")),
+    *((f"knee peak, {leg} (deg)", _leg("knee_peak_deg", leg), 0, 60.0, 5.0) for leg in ("left", "right")),
+    *((f"knee at loading, {leg} (deg)", _leg("knee_loading_deg", leg), 0, 15.0, 3.0) for leg in ("left", "right")),
+    *((f"ankle at toe off, {leg} (deg)", _leg("ankle_toe_off_deg", leg), 0, None, 0.0) for leg in ("left", "right")),
+    *((f"hip range, {leg} (deg)", _leg("hip_range_deg", leg), 0, None, 0.0) for leg in ("left", "right")),
+    *((f"u3 angle from human, {leg} (deg)", _leg("u3_reference_angle_deg", leg), 1, "low", 2.0)
+      for leg in ("left", "right")),
+    ("torso pitch mean (deg, + forward)", lambda g: g.get("torso_pitch_mean_deg"), 1, 0.0, 3.0),
+    ("torso pitch range (deg)", lambda g: g.get("torso_pitch_range_deg"), 1, "low", 3.0),
+]
+
 METRICS: list[Metric] = [
     ("heel-strike ratio, left", _leg("heel_strike_ratio", "left"), 2, "high", 0.1),
     ("heel-strike ratio, right", _leg("heel_strike_ratio", "right"), 2, "high", 0.1),
@@ -191,6 +217,7 @@ METRICS: list[Metric] = [
     ("step time ratio L/R", lambda g: g.get("symmetry", {}).get("step_time_ratio"), 3, 1.0, 0.05),
     ("step length ratio L/R", lambda g: g.get("symmetry", {}).get("step_length_ratio"), 3, 1.0, 0.05),
     ("cost of transport", lambda g: g.get("cost_of_transport"), 3, "low", 0.1),
+    *KINEMATIC_METRICS,
 ]
 
 

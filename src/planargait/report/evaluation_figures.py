@@ -8,12 +8,14 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from planargait.errors import DegenerateDataError, InputError
+from planargait.gait.reference import human_kinematic_reference
 from planargait.gait.trajectory import load_trajectory, recording_from_trajectory
 from planargait.report.figures import (
     contact_pattern_figure,
     cycle_angles_figure,
     elevation_loop_figure,
     joint_angles_figure,
+    kinematics_figure,
     motion_figure,
     save_figure,
 )
@@ -65,6 +67,9 @@ def write_evaluation_figures(evaluation: Evaluation, folder: Path, source_run: P
             ("elevation_cycle", (recording, report, human)),
             ("joint_angles", (recording, report, np.degrees(arrays["joint_angles"]), human)),
             ("contact_pattern", (recording, arrays["contact_s_min"], arrays["contact_s_max"])),
+            ("kinematics", (evaluation.summary, human_kinematic_reference(),
+                            f"Kinematics, mean of {len(evaluation.episodes)} episodes: "
+                            f"{evaluation.config.preset} ({evaluation.policy.algo})")),
         ]
         if source_run is not None:
             tasks.append(("learning_curves", (source_run, f"{evaluation.config.preset} ({evaluation.policy.algo})")))
@@ -150,6 +155,8 @@ def _draw(kind: str, args: tuple, stem: Path) -> list[Path]:
         return save_figure(joint_angles_figure(*args), stem)
     if kind == "contact_pattern":
         return save_figure(contact_pattern_figure(*args), stem)
+    if kind == "kinematics":
+        return save_figure(kinematics_figure(*args), stem)
     if kind == "learning_curves":
         return _learning_curves(*args, stem)
     raise ValueError(kind)

@@ -21,6 +21,13 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from planargait.atomic import atomic_path  # noqa: E402
 from planargait.gait.angles import LEG_NAMES, SEGMENT_NAMES  # noqa: E402
+from planargait.gait.kinematics import (  # noqa: E402
+    WAVEFORM_POINTS,
+    KinematicReference,
+    ankle_angle_deg,
+    cycle_waveforms,
+    knee_flexion_deg,
+)
 from planargait.gait.plane import fit_plane  # noqa: E402
 from planargait.gait.recording import GaitRecording  # noqa: E402
 from planargait.gait.report import GaitReport, cycle_spans  # noqa: E402
@@ -29,7 +36,7 @@ HEEL_STRIKE_COLOR = "tab:blue"
 TOE_OFF_COLOR = "tab:red"
 PLANE_COLOR = "gold"
 LEG_COLORS = {"left": "tab:red", "right": "tab:blue"}
-CYCLE_POINTS = 101
+CYCLE_POINTS = WAVEFORM_POINTS
 PNG_DPI = 120  # screen and report resolution; the SVG twin is for print
 
 
@@ -170,15 +177,7 @@ def resample_cycles(recording: GaitRecording, report: GaitReport, leg: int, valu
     Cycles with a missing sample are left out.
     """
     basis = report.legs[LEG_NAMES[leg]].cycle_basis
-    percent = np.linspace(0.0, 1.0, CYCLE_POINTS)
-    curves = []
-    for start, end in cycle_spans(recording, leg, basis):
-        chunk = values[start : min(end + 1, recording.steps)]
-        if chunk.shape[0] < 3 or not np.isfinite(chunk).all():
-            continue
-        source = np.linspace(0.0, 1.0, chunk.shape[0])
-        curves.append(np.stack([np.interp(percent, source, chunk[:, k]) for k in range(3)], axis=-1))
-    return np.array(curves).reshape(-1, CYCLE_POINTS, 3)
+    return cycle_waveforms(values, cycle_spans(recording, leg, basis), CYCLE_POINTS)
 
 
 def cycle_curves(recording: GaitRecording, report: GaitReport, leg: int) -> np.ndarray:
@@ -242,8 +241,8 @@ def joints_from_elevation_deg(elevation_deg: np.ndarray) -> np.ndarray:
     (flexion negative), ankle = foot - shank - 90 (dorsiflexion positive).
     Used to put human marker data beside the robot's joint angles.
     """
-    thigh, shank, foot = elevation_deg[..., 0], elevation_deg[..., 1], elevation_deg[..., 2]
-    joints = np.stack([thigh, shank - thigh, foot - shank - 90.0], axis=-1)  # (T, 2, 3)
+    joints = np.stack([elevation_deg[..., 0], -knee_flexion_deg(elevation_deg), ankle_angle_deg(elevation_deg)],
+                      axis=-1)  # (T, 2, 3)
     return joints.reshape(joints.shape[0], 6)
 
 
@@ -261,6 +260,52 @@ def joint_angles_figure(
         sources.append((reference[0], reference[1], human_joints, reference_label))
     return _cycle_panels(sources, ("hip (flexion +)", "knee (flexion -)", "ankle (dorsiflexion +)"),
                          "joint angle (deg)", f"Joint angles over the gait cycle: {Path(report.source).name}")
+
+
+def kinematics_figure(summary: dict, reference: KinematicReference, title: str) -> Figure:
+    """Cycle-mean thigh, shank and foot elevation and knee flexion of both legs on the
+    reference's mean +- sd band, from a ``gait.json`` object (one episode or an aggregate)."""
+    figure, axes = plt.subplots(1, 4, figsize=(15, 3.6), sharex=True)
+    percent = np.linspace(0, 100, WAVEFORM_POINTS)
+    band_mean = np.concatenate([reference.mean_deg, knee_flexion_deg(reference.mean_deg)[:, None]], axis=1)
+    band_sd = np.concatenate([reference.sd_deg, reference.knee_sd_deg[:, None]], axis=1)
+    titles = [f"{segment} elevation" for segment in SEGMENT_NAMES] + ["knee flexion (thigh - shank)"]
+    for k, ax in enumerate(axes):
+        ax.fill_between(percent, band_mean[:, k] - band_sd[:, k], band_mean[:, k] + band_sd[:, k], color="0.6",
+                        alpha=0.35, lw=0, label=f"human mean +- sd (n={reference.cycles})")
+        ax.plot(percent, band_mean[:, k], color="0.4", lw=1.2)
+    knee_range = reference.normative.get("knee_peak_deg")
+    if knee_range is not None:
+        axes[3].axhspan(knee_range.low, knee_range.high, color="tab:green", alpha=0.12, lw=0,
+                        label=f"human knee peak {knee_range.low:g}-{knee_range.high:g} deg")
+    for name in LEG_NAMES:
+        leg = summary["legs"][name]
+        waves = leg.get("waveform_deg")
+        if not waves:
+            continue
+        curves = np.stack([np.asarray(waves[s], dtype=float) for s in SEGMENT_NAMES], axis=1)
+        curves = np.concatenate([curves, knee_flexion_deg(curves)[:, None]], axis=1)
+        rms, r = leg.get("waveform_rms_deg") or {}, leg.get("waveform_r") or {}
+        for k, ax in enumerate(axes):
+            if k < 3 and rms.get(SEGMENT_NAMES[k]) is not None:
+                value_r = r.get(SEGMENT_NAMES[k])
+                label = f"{name}: RMS {rms[SEGMENT_NAMES[k]]:.0f} deg, r {value_r:.2f}" if value_r is not None \
+                    else f"{name}: RMS {rms[SEGMENT_NAMES[k]]:.0f} deg"
+            elif k == 3 and leg.get("knee_peak_deg") is not None:
+                label = f"{name}: peak {leg['knee_peak_deg']:.0f} deg"
+            else:
+                label = name
+            ax.plot(percent, curves[:, k], color=LEG_COLORS[name], lw=1.6, label=label)
+    for ax, panel_title in zip(axes, titles):
+        ax.set_title(panel_title)
+        ax.set_xlabel("% gait cycle")
+        ax.set_ylabel("angle (deg)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=6.5, frameon=False)
+    figure.suptitle(title)
+    figure.tight_layout(rect=(0, 0.04, 1, 1))
+    _credit(figure, reference.attribution)
+    return figure
 
 
 def contact_pattern_figure(recording: GaitRecording, s_min: np.ndarray, s_max: np.ndarray,
