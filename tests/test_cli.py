@@ -37,21 +37,9 @@ def test_analyze_bundled_trial(tmp_path):
 
 def test_analyze_a_c3d_file(tmp_path):
     """The bundled walk1 written as C3D (Z up, as lab systems write it) analyses like the TRC."""
-    import ezc3d
+    from c3d_files import walk1_as_c3d
 
-    from planargait.gait.reference import human_trial_path
-    from planargait.gait.trc import read_trc
-
-    trc = read_trc(human_trial_path("walk1"))
-    c3d = ezc3d.c3d()
-    c3d["parameters"]["POINT"]["RATE"]["value"] = [trc.rate_hz]
-    c3d["parameters"]["POINT"]["LABELS"]["value"] = tuple(trc.markers)
-    c3d["parameters"]["POINT"]["UNITS"]["value"] = ["mm"]
-    points = np.ones((4, len(trc.markers), trc.t_s.shape[0]))
-    for index, xyz in enumerate(trc.markers.values()):
-        points[:3, index] = np.stack([xyz[:, 0], -xyz[:, 2], xyz[:, 1]]) * 1000.0
-    c3d["data"]["points"] = points
-    c3d.write(str(tmp_path / "walk1.c3d"))
+    walk1_as_c3d(tmp_path / "walk1.c3d")
     result = run("analyze", str(tmp_path / "walk1.c3d"), "--out", str(tmp_path / "out"))
     assert result.returncode == 0, result.stderr
     assert {p.name for p in (tmp_path / "out").iterdir()} == OUTPUTS

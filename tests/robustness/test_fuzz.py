@@ -114,3 +114,45 @@ def test_sweep_reader_never_crashes(data):
         parse_sweep(data)
     except PlanarGaitError:
         pass
+
+
+def _good_c3d_bytes(tmp_path) -> bytes:
+    from c3d_files import walking_markers, write_c3d
+
+    markers, _ = walking_markers(seconds=1.0)
+    write_c3d(tmp_path / "good.c3d", markers)
+    return (tmp_path / "good.c3d").read_bytes()
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(data=st.data())
+def test_damaged_c3d_files_give_a_recording_or_one_line(tmp_path, data, monkeypatch):
+    import planargait.gait.c3d as c3d_module
+
+    monkeypatch.setattr(c3d_module, "READ_TIMEOUT_S", 5.0)
+    good = _good_c3d_bytes(tmp_path)
+    damaged = bytearray(good[: data.draw(st.integers(0, len(good)))])
+    for _ in range(data.draw(st.integers(0, 20))):
+        if damaged:
+            damaged[data.draw(st.integers(0, len(damaged) - 1))] = data.draw(st.integers(0, 255))
+    (tmp_path / "damaged.c3d").write_bytes(bytes(damaged))
+    try:
+        recording = recording_from_markers(c3d_module.read_c3d(tmp_path / "damaged.c3d"))
+        gait_report(recording, require_cycles=False)
+    except PlanarGaitError as error:
+        assert "\n" not in str(error)
+
+
+def test_a_c3d_file_that_sends_the_parser_into_an_endless_loop_ends_in_one_line(tmp_path, monkeypatch):
+    import pytest
+
+    import planargait.gait.c3d as c3d_module
+    from planargait.errors import InputError
+
+    monkeypatch.setattr(c3d_module, "READ_TIMEOUT_S", 3.0)
+    damaged = bytearray(_good_c3d_bytes(tmp_path))
+    assert damaged[998] == 7  # a parameter's offset (found by the fuzz test above): 105 makes ezc3d loop
+    damaged[998] = 105
+    (tmp_path / "loop.c3d").write_bytes(bytes(damaged))
+    with pytest.raises(InputError, match="did not finish within 3 s"):
+        c3d_module.read_c3d(tmp_path / "loop.c3d")
