@@ -289,3 +289,36 @@ def test_double_support_limit_must_be_positive(make_walker):
 
     with pytest.raises(InputError, match="max_double_support_s"):
         make_walker(max_double_support_s=0.0)
+
+
+@pytest.mark.parametrize("knee_deg, expected_excess", [(-30.0, 0.0), (-120.0, 45.0)])
+def test_knee_range_penalises_flexion_past_the_free_range(make_walker, knee_deg, expected_excess):
+    env = make_walker(reward="proposed", reward_weights={"knee_range": 2.0}, knee_free_deg=75.0)
+    env.reset(options={"qpos": robot.pose_qpos(knee_deg=(knee_deg, -10.0), clearance_m=0.3)})
+    _, reward, _, _, info = env.step(np.zeros(6))
+    thigh, shank = info["elevation_deg"][0, 0], info["elevation_deg"][0, 1]
+    excess = max(0.0, thigh - shank - 75.0)  # the right knee (10 deg) is free
+    assert excess == pytest.approx(expected_excess, abs=3.0)  # one control step of motion
+    assert info["reward_knee_range"] == pytest.approx(-2.0 * excess / (2 * 65.0), abs=1e-9)
+    assert reward == pytest.approx(_terms(info).sum(), abs=1e-12)
+
+
+@pytest.mark.parametrize("pitch_rad", [-0.5, 0.05, 0.5])
+def test_torso_lean_penalises_pitch_past_the_free_range(make_walker, pitch_rad):
+    env = make_walker(reward="proposed", reward_weights={"torso_lean": 2.0}, torso_free_deg=5.0)
+    env.reset(options={"qpos": robot.pose_qpos(pitch_rad=pitch_rad, clearance_m=0.3)})
+    _, _, _, _, info = env.step(np.zeros(6))
+    pitch_deg = np.degrees(info["torso_pitch"])
+    assert np.sign(pitch_deg) == np.sign(pitch_rad) and pitch_deg == pytest.approx(np.degrees(pitch_rad), abs=1.0)
+    expected = -2.0 * max(0.0, abs(pitch_deg) - 5.0) / (np.degrees(1.0) - 5.0)
+    assert info["reward_torso_lean"] == pytest.approx(expected, abs=1e-9)
+    assert (info["reward_torso_lean"] < 0) == (abs(pitch_rad) > 0.1)
+
+
+def test_free_ranges_are_checked(make_walker):
+    from planargait.errors import InputError
+
+    with pytest.raises(InputError, match="knee_free_deg"):
+        make_walker(knee_free_deg=150.0)
+    with pytest.raises(InputError, match="torso_free_deg"):
+        make_walker(torso_free_deg=80.0)

@@ -25,9 +25,18 @@ swing_rhythm  at each touchdown: -w x (1 - min(S, S') / max(S, S')), S this     
               leg's swing time, S' the other leg's last (no preset has it; set a
               weight to add it: it catches a leg that only shuffles)
 support       w x (feet on the ground - 1): -w in flight, +w in double support   0.5
+knee_range    -w x mean over legs of max(0, knee flexion - knee_free_deg) /      2.0
+              (140 - knee_free_deg); knee flexion = thigh - shank elevation
+              (deg). No preset has it: the kinematics issue's candidate
+torso_lean    -w x max(0, |torso pitch| - torso_free_deg) / (57.3 -              2.0
+              torso_free_deg) (deg; 57.3 = the alive test's 1 rad). No preset
 ============  =================================================================  ===========
 
-The last four are not the paper's: they shape the gait events themselves
+The last two are not the paper's either: they penalise joints that leave a human
+range (knee flexion past about 75 deg, human walking peaks at 55-65; a torso
+leaning more than 5 deg), without any reference trajectory to track.
+
+foot_strike, toe_off, step_rhythm and support are not the paper's: they shape the gait events themselves
 (``humanlike`` switches them on beside the planar term) so that a walker can be
 asked for heel strike, toe off, even steps and double support directly. The
 event terms only ever take away: paying per good event is farmed by stepping in
@@ -57,7 +66,7 @@ from planargait.gait.plane import ANGLE_UNITS
 
 TERM_NAMES = (
     "alive", "progress", "joint", "planar", "electricity", "torque", "heel_bonus", "pv3",
-    "foot_strike", "toe_off", "step_rhythm", "support", "swing_rhythm",
+    "foot_strike", "toe_off", "step_rhythm", "support", "swing_rhythm", "knee_range", "torso_lean",
 )
 DEFAULT_WEIGHTS = {
     "alive": 1.0,
@@ -73,6 +82,8 @@ DEFAULT_WEIGHTS = {
     "step_rhythm": 10.0,
     "support": 0.5,
     "swing_rhythm": 10.0,
+    "knee_range": 2.0,
+    "torso_lean": 2.0,
 }
 _BASE = ("alive", "progress", "joint")
 PRESET_TERMS: dict[str, tuple[tuple[str, ...], str]] = {

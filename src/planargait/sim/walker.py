@@ -23,6 +23,7 @@ from planargait.sim.rewards import TERM_NAMES, resolve_reward
 RESET_OPTIONS = ("qpos", "qvel")
 NO_CONTACT_S = -1.0  # info's contact location of a foot without contact (NaN in trajectory.npz)
 _REWARD_KEYS = tuple(f"reward_{name}" for name in TERM_NAMES)
+KNEE_LIMIT_DEG = 140.0  # the knee's flexion limit (Table 2), where knee_range reaches its weight
 _ALL_LINKS = list(range(robot.N_LINKS))
 _STATE_JOINTS = list(robot.ROOT_JOINTS + robot.JOINT_LINKS)
 # Torso, then per leg (left, right) the hip, knee and ankle frames.
@@ -134,6 +135,10 @@ class WalkerEnv(gym.Env):
     |             | time (liftoff to touchdown), S' the other leg's last one            |                  |
     | support     | w x (feet in raw contact - 1): -w in flight, +w in double support   | 0.5              |
     |             | (with ``max_double_support_s``: -w once double support lasts longer) |                  |
+    | knee_range  | -w x mean over legs of max(0, knee - ``knee_free_deg``) / (140 -     | 0 (opt-in; 2.0)  |
+    |             | ``knee_free_deg``), knee = thigh - shank elevation (deg)             |                  |
+    | torso_lean  | -w x max(0, abs(pitch) - ``torso_free_deg``) / (57.3 -               | 0 (opt-in; 2.0)  |
+    |             | ``torso_free_deg``), pitch in deg                                    |                  |
 
     The last four are not the paper's; the ``humanlike`` preset (proposed plus these
     four) asks for the gait events directly, pair it with ``target_speed_mps``.
@@ -216,6 +221,8 @@ class WalkerEnv(gym.Env):
         walk_target: Sequence[float] = (1000.0, 0.0),
         target_speed_mps: float | None = None,
         max_double_support_s: float | None = None,
+        knee_free_deg: float = 75.0,
+        torso_free_deg: float = 5.0,
         joint_limit_threshold: float = 0.99,
         observation_clip: float = 5.0,
         solver_iterations: int = 5,
@@ -237,7 +244,7 @@ class WalkerEnv(gym.Env):
                 ``heel_bonus``, ``pv3``, ``humanlike``.
             reward_weights: ``{term: weight}`` overrides (terms: alive, progress,
                 joint, planar, electricity, torque, heel_bonus, pv3, foot_strike,
-                toe_off, step_rhythm, swing_rhythm, support).
+                toe_off, step_rhythm, swing_rhythm, support, knee_range, torso_lean).
             planar_unit: unit of eps, ``"rad"`` or ``"deg"``; None = the preset's.
             planar_min_samples: shorter buffers pay nothing (SPEC 1.3; default 10).
             min_hold_steps: contact debounce in control steps (SPEC 2.2; 1 = none).
@@ -257,6 +264,12 @@ class WalkerEnv(gym.Env):
             max_double_support_s: None (support pays +w for any double support), or
                 the longest double support it pays for: past it, standing or
                 sliding on both feet costs -w a step (a walker must keep stepping).
+            knee_free_deg: knee flexion (thigh - shank elevation, deg) that the
+                knee_range term leaves free; past it the penalty grows linearly
+                to w at the 140 deg joint limit.
+            torso_free_deg: torso pitch (deg, either way) that torso_lean leaves
+                free; past it the penalty grows linearly to w at the alive test's
+                1 rad.
             joint_limit_threshold: scaled position counted as at the limit.
             observation_clip: observation bound.
             solver_iterations, contact_erp: PyBullet solver settings (Gymperium's).
@@ -308,6 +321,13 @@ class WalkerEnv(gym.Env):
         if max_double_support_s is not None and not (math.isfinite(max_double_support_s) and max_double_support_s > 0):
             raise InputError(f"max_double_support_s must be a positive number of s or None, got {max_double_support_s!r}")
         self.max_double_support_s = None if max_double_support_s is None else float(max_double_support_s)
+        if not 0.0 <= knee_free_deg < 140.0:
+            raise InputError(f"knee_free_deg must lie in [0, 140) deg, got {knee_free_deg!r}")
+        if not 0.0 <= torso_free_deg < math.degrees(healthy_pitch):
+            raise InputError(f"torso_free_deg must lie in [0, {math.degrees(healthy_pitch):.1f}) deg (the alive test), "
+                             f"got {torso_free_deg!r}")
+        self.knee_free_deg = float(knee_free_deg)
+        self.torso_free_deg = float(torso_free_deg)
         self.joint_limit_threshold = float(joint_limit_threshold)
         self.observation_clip = float(observation_clip)
         self.solver_iterations = int(solver_iterations)
@@ -781,6 +801,13 @@ class WalkerEnv(gym.Env):
             power = sum(abs(x * 0.1 * speed) for x, speed in zip(actions, sense["qd"]))
             terms["reward_electricity"] = -w["electricity"] * power / 6.0
             terms["reward_torque"] = -w["torque"] * sum(x * x for x in actions) / 6.0
+        if w["knee_range"] != 0.0:
+            excess = sum(max(0.0, elevation[leg, 0] - elevation[leg, 1] - self.knee_free_deg) for leg in (0, 1))
+            terms["reward_knee_range"] = -w["knee_range"] * float(excess) / (2.0 * (KNEE_LIMIT_DEG - self.knee_free_deg))
+        if w["torso_lean"] != 0.0:
+            lean_limit = math.degrees(self.healthy_pitch)
+            lean = max(0.0, abs(math.degrees(pitch)) - self.torso_free_deg)
+            terms["reward_torso_lean"] = -w["torso_lean"] * min(lean, lean_limit) / (lean_limit - self.torso_free_deg)
 
         self._step_index += 1
         if w["support"] != 0.0:
