@@ -62,7 +62,7 @@ def _fmt(mean, spread) -> str:
 def _method(config) -> str:
     """Preset, learner and whatever departs from the preset's defaults (target speed, weights)."""
     extras = [f"{k}={v:g}" for k, v in sorted(config.reward_weights.items())]
-    speed = dict(config.env).get("target_speed_mps")
+    speed = config.env.target_speed_mps
     if speed is not None:
         extras.insert(0, f"{speed:g} m/s")
     return f"{config.preset} ({config.algo}{', ' if extras else ''}{', '.join(extras)})"

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from planargait.errors import InputError
+from planargait.sim.config import WalkerConfig
 from planargait.learn.config import (
     TrainConfig, apply_overrides, config_from_dict, help_table, load_config_file,
 )
@@ -23,7 +24,8 @@ def test_overrides_are_typed():
                                              "reward_weights.planar=5", "reinforce.policy_hidden=[32, 32]",
                                              "preset=comparative"])
     assert config.reinforce.gamma == 0.995 and config.episodes == 10 and config.preset == "comparative"
-    assert config.env == {"min_hold_steps": 1} and config.reward_weights == {"planar": 5}
+    assert config.env.min_hold_steps == 1 and config.env.to_dict() == {**WalkerConfig().to_dict(), "min_hold_steps": 1}
+    assert config.reward_weights == {"planar": 5}
     assert config.reinforce.policy_hidden == [32, 32]
 
 
@@ -41,6 +43,11 @@ def test_overrides_are_typed():
         ("update_threads=-1", "update_threads must be >= 0"),
         ("reinforce=3", "table of settings"),
         ("gamma", "KEY=VALUE"),
+        ("env.min_hold_step=1", "unknown walker setting in --set: 'env.min_hold_step'"),
+        ("env.control_dt=fast", "env.control_dt must be float"),
+        ("env.target_speed_mps=-1", "target_speed_mps must be a positive number or none"),
+        ("env.power_coefs=[1, 2]", "power_coefs must give"),
+        ("env=3", "table of settings"),
     ],
 )
 def test_bad_overrides(item, message):
@@ -93,3 +100,29 @@ def test_the_shipped_reinforce_walkers_act_as_they_were_trained():
     obs = np.random.default_rng(0).normal(size=(64, policy.obs_dim))
     mean, _ = policy._actor(policy._normalize(obs))
     assert np.abs(mean).max() > 1.0
+
+
+def test_walker_settings_have_one_source_and_optional_ones_clear():
+    config = apply_overrides(TrainConfig(), ["env.target_speed_mps=1.3", "env.walk_target=[5, 0]"])
+    assert config.env.target_speed_mps == 1.3 and config.env.walk_target == (5.0, 0.0)
+    assert apply_overrides(config, ["env.target_speed_mps=none"]).env.target_speed_mps is None
+    # Unset optional settings are left out of the TOML (it has no null) and come back unset.
+    text = TrainConfig().to_toml()
+    assert "target_speed_mps" not in text and "control_dt = 0.0165" in text
+    assert config_from_dict({"env": {"min_hold_steps": 2}}).env == WalkerConfig(min_hold_steps=2)
+    # The run's readers take the walker's own defaults: nothing guesses them.
+    rows = {key: default for key, default, _ in help_table()}
+    assert rows["env.min_hold_steps"] == "3" and rows["env.target_speed_mps"] == "none"
+
+
+def test_walker_env_and_config_agree_on_every_setting():
+    import inspect
+
+    from planargait.sim.walker import WalkerEnv
+
+    env = WalkerEnv(reward="proposed", config=WalkerConfig(control_dt=0.02), min_hold_steps=1)
+    assert env.config == WalkerConfig(control_dt=0.02, min_hold_steps=1) and env.dt == 0.02
+    assert set(inspect.signature(WalkerEnv.__init__).parameters) == {
+        "self", "reward", "reward_weights", "config", "render_mode", "width", "height", "camera_distance", "settings"}
+    with pytest.raises(InputError, match="unknown WalkerEnv argument 'min_hold'"):
+        WalkerEnv(min_hold=1)

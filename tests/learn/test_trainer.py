@@ -149,7 +149,7 @@ def test_sigterm_writes_a_checkpoint_and_resume_finishes(tmp_path):
         (["--config", "missing.toml"], "no such config file"),
         (["--resume", "nowhere"], "not a run folder"),
         (["--config", "bad.toml"], "not valid TOML"),
-        (["--set", "env.bogus=1"], "unknown WalkerEnv argument"),
+        (["--set", "env.bogus=1"], "unknown walker setting in --set: 'env.bogus'"),
     ],
 )
 def test_train_bad_input_one_line_exit_2(tmp_path, args, message):

@@ -39,7 +39,8 @@ def test_report_sections_values_and_images(inputs, tmp_path):
             assert f"{value:.1f}" in page
     assert f"{gait['steps']:.0f}" in page
     images = re.findall(r"src='data:image/png;base64,([^']+)'", page)
-    assert len(images) == len(list((run / "evaluation" / "figures").glob("*.png"))) + 2
+    assert len(images) == len(list((run / "evaluation" / "figures").glob("*.png"))) + len(list(human.glob("*.png")))
+    assert "knee peak, left (deg)" in page and "thigh waveform r, right" in page
     assert all(base64.b64decode(i)[:4] == b"\x89PNG" for i in images)
     markdown = (tmp_path / "report" / "report.md").read_text()
     assert "## Comparison" in markdown and "figures/" in markdown

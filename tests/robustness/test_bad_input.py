@@ -40,7 +40,7 @@ CASES = [
     ("train", "unknown name", ["train", "--preset", "walk"], "unknown reward preset"),
     ("train", "unknown name", ["train", "--algo", "dqn"], "unknown algorithm"),
     ("train", "unknown name", ["train", "--set", "reinforce.gama=1"], "unknown config key"),
-    ("train", "unknown name", ["train", "--set", "env.bogus=1"], "unknown WalkerEnv argument"),
+    ("train", "unknown name", ["train", "--set", "env.bogus=1"], "unknown walker setting in --set: 'env.bogus'"),
     ("train", "NaN", ["train", "--set", "reinforce.gamma=nan"], "finite"),
     ("train", "mismatched policy and preset", ["train", "--resume", "{d}/run", "--algo", "ppo"], "algo is 'reinforce' in the run"),
     ("evaluate", "missing", ["evaluate", "{d}/missing"], "no such policy file or run folder"),

@@ -144,7 +144,7 @@ def evaluate(policy_or_run: str | Path, out: str | Path | None = None, episodes:
             outcome = run_episode(policy, config, episode_seed, folder / "trajectory.npz")
             arrays = load_trajectory(folder / "trajectory.npz")
             recording = recording_from_trajectory(arrays, source=str(out / folder.name / "trajectory.npz"),
-                                                  min_hold_steps=int(config.env.get("min_hold_steps", 3)))
+                                                  min_hold_steps=config.env.min_hold_steps)
             report = gait_report(recording, require_cycles=False)
             report.save(folder / "gait.json")
             results.append(EpisodeResult(index, episode_seed, out / folder.name / "trajectory.npz", report,

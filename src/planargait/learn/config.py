@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from planargait.errors import InputError, unknown_name
+from planargait.sim.config import WalkerConfig
 
 ALGOS = ("reinforce", "ppo", "sac")
 VEC_ENVS = ("dummy", "subproc", "shared")
@@ -166,10 +167,15 @@ class TrainConfig:
     init_from: str = _f("", "ppo/sac warm start: the weights and observation normaliser of a policy.safetensors, run "
                             "folder or shipped walker name (same learner and network); counters start at 0")
     reward_weights: dict = _f({}, "reward weight overrides by term name, e.g. planar = 5.0")
-    env: dict = _f({}, "other WalkerEnv arguments, e.g. planar_unit = 'deg', min_hold_steps = 3")
+    env: WalkerConfig = field(default_factory=WalkerConfig, metadata={
+        "help": "walker settings (planargait.sim.config.WalkerConfig)"})
     reinforce: ReinforceConfig = field(default_factory=ReinforceConfig, metadata={"help": "REINFORCE settings"})
     ppo: PPOConfig = field(default_factory=PPOConfig, metadata={"help": "PPO settings"})
     sac: SACConfig = field(default_factory=SACConfig, metadata={"help": "SAC settings"})
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.env, WalkerConfig):  # TrainConfig(env={"min_hold_steps": 1}) from Python
+            self.env = WalkerConfig().updated(self.env, source="TrainConfig(env=...)", prefix="env.")
 
     def validate(self) -> TrainConfig:
         if self.algo not in ALGOS:
@@ -218,7 +224,9 @@ class TrainConfig:
         return self
 
     def to_dict(self) -> dict[str, Any]:
-        return dataclasses.asdict(self)
+        data = dataclasses.asdict(self)
+        data["env"] = self.env.to_dict()
+        return data
 
     def to_toml(self) -> str:
         return dict_to_toml(self.to_dict())
@@ -277,6 +285,11 @@ def _apply(target: Any, data: dict[str, Any], prefix: str, source: str) -> None:
         if key not in fields:
             raise unknown_name(f"config key in {source}:", name, [f"{prefix}{k}" for k in fields])
         current = getattr(target, key)
+        if isinstance(current, WalkerConfig):
+            if not isinstance(value, dict):
+                raise InputError(f"{source}: {name} is a table of settings, got {value!r}")
+            setattr(target, key, current.updated(value, source=source, prefix=f"{name}."))
+            continue
         if dataclasses.is_dataclass(current):
             if not isinstance(value, dict):
                 raise InputError(f"{source}: {name} is a table of settings, got {value!r}")
@@ -354,6 +367,11 @@ def help_table(config: Any | None = None, prefix: str = "") -> list[tuple[str, s
         if dataclasses.is_dataclass(value):
             rows.extend(help_table(value, prefix=f"{prefix}{item.name}."))
         else:
-            rows.append((f"{prefix}{item.name}", _toml_value(value) if not isinstance(value, dict) else "{}",
-                         item.metadata.get("help", "")))
+            if value is None:
+                shown = "none"
+            elif isinstance(value, dict):
+                shown = str(value) if value else "{}"
+            else:
+                shown = _toml_value(value)
+            rows.append((f"{prefix}{item.name}", shown, item.metadata.get("help", "")))
     return rows

@@ -14,12 +14,13 @@ def make_env(config: TrainConfig, **extra: Any):
     from planargait.sim import make_env as make_walker
 
     weights = {term: float(weight) for term, weight in config.reward_weights.items()}
-    return make_walker(reward=config.preset, reward_weights=weights, **{**config.env, **extra})
+    limit = {} if config.env.max_episode_steps is None else {"max_episode_steps": config.env.max_episode_steps}
+    return make_walker(reward=config.preset, reward_weights=weights, config=config.env, **limit, **extra)
 
 
 def make_training_env(config: TrainConfig):
     """The walker for training: without the gait sensing in ``info`` (faster) unless asked for."""
-    return make_env(config, **({} if "gait_info" in config.env else {"gait_info": False}))
+    return make_env(config, **({} if config.env.gait_info is not None else {"gait_info": False}))
 
 
 class TrainingEnvFactory:

@@ -56,7 +56,7 @@ def write_evaluation_figures(evaluation: Evaluation, folder: Path, source_run: P
     episode = evaluation.episodes[index]
     arrays = load_trajectory(folder / f"episode_{index:03d}" / "trajectory.npz")
     recording = recording_from_trajectory(arrays, source=str(episode.trajectory),
-                                          min_hold_steps=int(evaluation.config.env.get("min_hold_steps", 3)))
+                                          min_hold_steps=evaluation.config.env.min_hold_steps)
     report = episode.report
     written: list[Path] = []
     label = f"{evaluation.config.preset} ({evaluation.policy.algo}), episode {index}, seed {episode.seed}"
@@ -89,7 +89,7 @@ def write_evaluation_figures(evaluation: Evaluation, folder: Path, source_run: P
 
         frames = _frames(evaluation, arrays, episode.seed, list(range(0, episode.steps + 1, video_every)), video_size)
         ordered = [frames[s] for s in sorted(frames)]
-        control_dt = float(evaluation.config.env.get("control_dt", 0.0165))
+        control_dt = evaluation.config.env.control_dt
         written += write_videos(ordered, folder / "video", fps=1.0 / (control_dt * video_every))
     return written
 

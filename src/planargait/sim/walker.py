@@ -16,14 +16,14 @@ from gymnasium import spaces
 
 from planargait.errors import InputError, unknown_name
 from planargait.gait.accumulator import PlanarAccumulator
-from planargait.gait.events import DEFAULT_MIN_HOLD_STEPS, StreamingContactEvents
+from planargait.gait.events import StreamingContactEvents
 from planargait.sim import robot
+from planargait.sim.config import KNEE_LIMIT_DEG, WalkerConfig, walker_setting_names
 from planargait.sim.rewards import TERM_NAMES, resolve_reward
 
 RESET_OPTIONS = ("qpos", "qvel")
 NO_CONTACT_S = -1.0  # info's contact location of a foot without contact (NaN in trajectory.npz)
 _REWARD_KEYS = tuple(f"reward_{name}" for name in TERM_NAMES)
-KNEE_LIMIT_DEG = 140.0  # the knee's flexion limit (Table 2), where knee_range reaches its weight
 _ALL_LINKS = list(range(robot.N_LINKS))
 _STATE_JOINTS = list(robot.ROOT_JOINTS + robot.JOINT_LINKS)
 # Torso, then per leg (left, right) the hip, knee and ankle frames.
@@ -205,37 +205,12 @@ class WalkerEnv(gym.Env):
         self,
         reward: str = "proposed",
         reward_weights: Mapping[str, float] | None = None,
-        planar_unit: str | None = None,
-        planar_min_samples: int = 10,
-        min_hold_steps: int = DEFAULT_MIN_HOLD_STEPS,
-        joint_ranges: str | Mapping[str, tuple[float, float]] = "table2",
-        control_dt: float = 0.0165,
-        substeps: int = 4,
-        gravity: float = 9.8,
-        power: float = 0.40,
-        power_coefs: Sequence[float] = (100.0, 100.0, 30.0),
-        reset_noise_scale: float = 0.1,
-        healthy_z: float = 0.8,
-        healthy_pitch: float = 1.0,
-        terminate_when_unhealthy: bool = True,
-        walk_target: Sequence[float] = (1000.0, 0.0),
-        target_speed_mps: float | None = None,
-        max_double_support_s: float | None = None,
-        knee_free_deg: float = 75.0,
-        torso_free_deg: float = 5.0,
-        joint_limit_threshold: float = 0.99,
-        observation_clip: float = 5.0,
-        solver_iterations: int = 5,
-        contact_erp: float = 0.9,
-        ground_friction: float = 0.8,
-        ground_restitution: float = 0.5,
-        foot_contact_tolerance_m: float = 0.005,
-        gait_info: bool = True,
+        config: WalkerConfig | None = None,
         render_mode: str | None = None,
         width: int = 480,
         height: int = 360,
         camera_distance: float = 3.0,
-        **unknown: Any,
+        **settings: Any,
     ) -> None:
         """Create the environment (no simulator yet: that starts at the first reset).
 
@@ -245,45 +220,10 @@ class WalkerEnv(gym.Env):
             reward_weights: ``{term: weight}`` overrides (terms: alive, progress,
                 joint, planar, electricity, torque, heel_bonus, pv3, foot_strike,
                 toe_off, step_rhythm, swing_rhythm, support, knee_range, torso_lean).
-            planar_unit: unit of eps, ``"rad"`` or ``"deg"``; None = the preset's.
-            planar_min_samples: shorter buffers pay nothing (SPEC 1.3; default 10).
-            min_hold_steps: contact debounce in control steps (SPEC 2.2; 1 = none).
-            joint_ranges: ``"table2"`` (paper), ``"stock"`` (-150..0, -150..0,
-                -45..45 deg), or ``{"hip"|"knee"|"ankle": (lower, upper)}`` degrees.
-            control_dt: control step in s; substeps: physics steps per control step.
-            gravity: m/s^2. power, power_coefs: torque = power x coef x a, coefs
-                for (hip, knee, ankle).
-            reset_noise_scale: joint angles at reset are U(-scale, scale) rad.
-            healthy_z, healthy_pitch: the alive test (m, rad).
-            terminate_when_unhealthy: end the episode when alive is -1.
-            walk_target: (x, y) of the walk target, m.
-            target_speed_mps: None (the paper: progress pays for any speed), or a
-                walking speed: progress then pays up to this speed and loses as
-                much above it (a tent peaking at the target), so a walker is not
-                rewarded for running.
-            max_double_support_s: None (support pays +w for any double support), or
-                the longest double support it pays for: past it, standing or
-                sliding on both feet costs -w a step (a walker must keep stepping).
-            knee_free_deg: knee flexion (thigh - shank elevation, deg) that the
-                knee_range term leaves free; past it the penalty grows linearly
-                to w at the 140 deg joint limit.
-            torso_free_deg: torso pitch (deg, either way) that torso_lean leaves
-                free; past it the penalty grows linearly to w at the alive test's
-                1 rad.
-            joint_limit_threshold: scaled position counted as at the limit.
-            observation_clip: observation bound.
-            solver_iterations, contact_erp: PyBullet solver settings (Gymperium's).
-            ground_friction, ground_restitution: ground contact (Gymperium's stadium).
-            foot_contact_tolerance_m: while a foot is in contact, each end of it
-                whose lowest point is within this height of the ground counts as
-                touching (s = 0 for the heel, 1 for the toe) besides the contact
-                points PyBullet reports (which a flat landing builds up one per
-                collision pass).
-            gait_info: put the gait sensing (angles, points, contact, joint
-                states, torques) in ``info``; False keeps only the reward terms,
-                ``events``, ``cycle_scores``, ``x_position`` and ``physics_blowup``
-                (faster in vector envs, which batch every info key; the
-                ``TrajectoryRecorder`` needs True).
+            config: the physics, sensing and reward-shape settings
+                (:class:`~planargait.sim.config.WalkerConfig`, whose fields document
+                each one); ``settings`` given by name override it, for example
+                ``WalkerEnv(min_hold_steps=1, target_speed_mps=1.3)``.
             render_mode: None or ``"rgb_array"``; width, height: image size in pixels;
                 camera_distance: m from the torso, on the robot's right side.
 
@@ -291,53 +231,41 @@ class WalkerEnv(gym.Env):
             InputError: unknown argument, preset, term, unit or joint (the message
                 lists the valid ones), or an invalid value.
         """
+        unknown = sorted(set(settings) - set(walker_setting_names()))
         if unknown:
-            raise unknown_name("WalkerEnv argument", sorted(unknown)[0], _argument_names())
+            raise unknown_name("WalkerEnv argument", unknown[0], _argument_names())
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise unknown_name("render mode", render_mode, self.metadata["render_modes"])
-        self.reward_config = resolve_reward(reward, reward_weights, planar_unit)
-        self.joint_ranges_deg = robot.resolve_joint_ranges(joint_ranges)
-        if not (control_dt > 0 and int(substeps) >= 1):
-            raise InputError(f"control_dt must be > 0 and substeps >= 1, got {control_dt}, {substeps}")
-        if len(tuple(power_coefs)) != 3:
-            raise InputError(f"power_coefs must give (hip, knee, ankle), got {power_coefs!r}")
-        if len(tuple(walk_target)) != 2:
-            raise InputError(f"walk_target must be (x, y), got {walk_target!r}")
+        config = (config if config is not None else WalkerConfig()).updated(settings, source="WalkerEnv")
+        self.config = config
+        self.reward_config = resolve_reward(reward, reward_weights, config.planar_unit)
+        self.joint_ranges_deg = robot.resolve_joint_ranges(config.joint_ranges)
         if int(width) < 1 or int(height) < 1:
             raise InputError(f"render size must be positive, got {width} x {height}")
-        self.control_dt = float(control_dt)
-        self.substeps = int(substeps)
-        self.gravity = float(gravity)
-        self.power = float(power)
-        self.power_coefs = tuple(float(c) for c in power_coefs)
-        self.reset_noise_scale = float(reset_noise_scale)
-        self.healthy_z = float(healthy_z)
-        self.healthy_pitch = float(healthy_pitch)
-        self.terminate_when_unhealthy = bool(terminate_when_unhealthy)
-        self.walk_target = tuple(float(v) for v in walk_target)
-        if target_speed_mps is not None and not (math.isfinite(target_speed_mps) and target_speed_mps > 0):
-            raise InputError(f"target_speed_mps must be a positive number of m/s or None, got {target_speed_mps!r}")
-        self.target_speed_mps = None if target_speed_mps is None else float(target_speed_mps)
-        if max_double_support_s is not None and not (math.isfinite(max_double_support_s) and max_double_support_s > 0):
-            raise InputError(f"max_double_support_s must be a positive number of s or None, got {max_double_support_s!r}")
-        self.max_double_support_s = None if max_double_support_s is None else float(max_double_support_s)
-        if not 0.0 <= knee_free_deg < 140.0:
-            raise InputError(f"knee_free_deg must lie in [0, 140) deg, got {knee_free_deg!r}")
-        if not 0.0 <= torso_free_deg < math.degrees(healthy_pitch):
-            raise InputError(f"torso_free_deg must lie in [0, {math.degrees(healthy_pitch):.1f}) deg (the alive test), "
-                             f"got {torso_free_deg!r}")
-        self.knee_free_deg = float(knee_free_deg)
-        self.torso_free_deg = float(torso_free_deg)
-        self.joint_limit_threshold = float(joint_limit_threshold)
-        self.observation_clip = float(observation_clip)
-        self.solver_iterations = int(solver_iterations)
-        self.contact_erp = float(contact_erp)
-        self.ground_friction = float(ground_friction)
-        self.ground_restitution = float(ground_restitution)
-        self.foot_contact_tolerance_m = float(foot_contact_tolerance_m)
-        self.gait_info = bool(gait_info)
-        self.planar_min_samples = int(planar_min_samples)
-        self.min_hold_steps = max(int(min_hold_steps), 1)
+        self.control_dt = float(config.control_dt)
+        self.substeps = int(config.substeps)
+        self.gravity = float(config.gravity)
+        self.power = float(config.power)
+        self.power_coefs = tuple(float(c) for c in config.power_coefs)
+        self.reset_noise_scale = float(config.reset_noise_scale)
+        self.healthy_z = float(config.healthy_z)
+        self.healthy_pitch = float(config.healthy_pitch)
+        self.terminate_when_unhealthy = bool(config.terminate_when_unhealthy)
+        self.walk_target = tuple(float(v) for v in config.walk_target)
+        self.target_speed_mps = config.target_speed_mps
+        self.max_double_support_s = config.max_double_support_s
+        self.knee_free_deg = float(config.knee_free_deg)
+        self.torso_free_deg = float(config.torso_free_deg)
+        self.joint_limit_threshold = float(config.joint_limit_threshold)
+        self.observation_clip = float(config.observation_clip)
+        self.solver_iterations = int(config.solver_iterations)
+        self.contact_erp = float(config.contact_erp)
+        self.ground_friction = float(config.ground_friction)
+        self.ground_restitution = float(config.ground_restitution)
+        self.foot_contact_tolerance_m = float(config.foot_contact_tolerance_m)
+        self.gait_info = config.gait_info is not False
+        self.planar_min_samples = int(config.planar_min_samples)
+        self.min_hold_steps = max(int(config.min_hold_steps), 1)
         self.render_mode = render_mode
         self.width = int(width)
         self.height = int(height)
@@ -920,4 +848,4 @@ def _argument_names() -> tuple[str, ...]:
         name
         for name, parameter in inspect.signature(WalkerEnv.__init__).parameters.items()
         if name != "self" and parameter.kind is not inspect.Parameter.VAR_KEYWORD
-    )
+    ) + walker_setting_names()

@@ -1,0 +1,143 @@
+"""The walker's settings: one frozen dataclass, the single source of their defaults and help.
+
+:class:`WalkerConfig` holds every setting of :class:`~planargait.sim.walker.WalkerEnv`
+besides the reward (preset and weights) and the renderer. It is the ``env`` table of a
+training config (``TrainConfig.env``, ``[env]`` in TOML, ``--set env.NAME=VALUE``), and
+whatever reads a run (evaluation, figures) takes its values from here instead of
+guessing defaults. ``None`` means "not set" where a field allows it; TOML has no null,
+so such fields are left out of a written config, and ``--set env.NAME=none`` clears one.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import types
+import typing
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+from planargait.errors import InputError, unknown_name
+from planargait.gait.events import DEFAULT_MIN_HOLD_STEPS
+from planargait.gait.plane import ANGLE_UNITS
+
+KNEE_LIMIT_DEG = 140.0  # the knee's flexion limit (Table 2), where knee_range reaches its weight
+
+
+def _f(default: Any, help: str) -> Any:
+    if isinstance(default, (dict, list)):
+        return field(default_factory=lambda: type(default)(default), metadata={"help": help})
+    return field(default=default, metadata={"help": help})
+
+
+@dataclass(frozen=True)
+class WalkerConfig:
+    """Physics, sensing and reward-shape settings of the walker (SPEC 1.1-1.3, 2.2)."""
+
+    planar_unit: str | None = _f(None, "unit of eps for the planar term, rad or deg (none: the preset's)")
+    planar_min_samples: int = _f(10, "a heel-strike cycle with fewer samples pays no planar reward (SPEC 1.3)")
+    min_hold_steps: int = _f(DEFAULT_MIN_HOLD_STEPS, "contact debounce in control steps (SPEC 2.2; 1 = none)")
+    joint_ranges: str | dict = _f("table2", "table2 (the paper's), stock (-150..0, -150..0, -45..45 deg), or a table "
+                                            "{hip|knee|ankle = [lower, upper]} in deg")
+    control_dt: float = _f(0.0165, "control step, s")
+    substeps: int = _f(4, "physics steps per control step")
+    gravity: float = _f(9.8, "m/s^2")
+    power: float = _f(0.40, "torque = power x coef x action")
+    power_coefs: tuple = _f((100.0, 100.0, 30.0), "torque coefs of (hip, knee, ankle)")
+    reset_noise_scale: float = _f(0.1, "joint angles at reset are U(-scale, scale) rad")
+    healthy_z: float = _f(0.8, "the alive test: torso height above this, m")
+    healthy_pitch: float = _f(1.0, "the alive test: abs(torso pitch) below this, rad")
+    terminate_when_unhealthy: bool = _f(True, "end the episode when the alive test fails")
+    walk_target: tuple = _f((1000.0, 0.0), "(x, y) of the walk target, m")
+    target_speed_mps: float | None = _f(None, "none (the paper: progress pays for any speed), or a walking speed: "
+                                              "progress pays up to it and loses as much above it")
+    max_double_support_s: float | None = _f(None, "none (support pays for any double support), or the longest "
+                                                  "double support it pays for; past it -w a step")
+    knee_free_deg: float = _f(75.0, "knee flexion (thigh - shank elevation) that knee_range leaves free, deg; past "
+                                    "it the penalty grows linearly to w at the 140 deg limit")
+    torso_free_deg: float = _f(5.0, "torso pitch (either way) that torso_lean leaves free, deg; past it the penalty "
+                                    "grows linearly to w at healthy_pitch")
+    joint_limit_threshold: float = _f(0.99, "scaled joint position counted as at the limit (the joint term)")
+    observation_clip: float = _f(5.0, "observation bound")
+    solver_iterations: int = _f(5, "PyBullet solver iterations (Gymperium's)")
+    contact_erp: float = _f(0.9, "PyBullet contact ERP (Gymperium's)")
+    ground_friction: float = _f(0.8, "ground friction (Gymperium's stadium)")
+    ground_restitution: float = _f(0.5, "ground restitution (Gymperium's stadium)")
+    foot_contact_tolerance_m: float = _f(0.005, "while a foot touches, each end of it within this height of the "
+                                                "ground counts as touching, m")
+    max_episode_steps: int | None = _f(None, "time limit in control steps, a wrapper of gymnasium.make (none: "
+                                             "the registered 1000)")
+    gait_info: bool | None = _f(None, "gait sensing (angles, points, contact, joint states, torques) in info; none: "
+                                      "yes, except in training envs (faster)")
+
+    def __post_init__(self) -> None:
+        if self.planar_unit is not None and self.planar_unit not in ANGLE_UNITS:
+            raise unknown_name("angle unit", self.planar_unit, ANGLE_UNITS)
+        if not (self.control_dt > 0 and self.substeps >= 1):
+            raise InputError(f"control_dt must be > 0 and substeps >= 1, got {self.control_dt}, {self.substeps}")
+        if len(self.power_coefs) != 3:
+            raise InputError(f"power_coefs must give (hip, knee, ankle), got {self.power_coefs!r}")
+        if len(self.walk_target) != 2:
+            raise InputError(f"walk_target must be (x, y), got {self.walk_target!r}")
+        for name in ("target_speed_mps", "max_double_support_s"):
+            value = getattr(self, name)
+            if value is not None and not (math.isfinite(value) and value > 0):
+                raise InputError(f"{name} must be a positive number or none, got {value!r}")
+        if not 0.0 <= self.knee_free_deg < KNEE_LIMIT_DEG:
+            raise InputError(f"knee_free_deg must lie in [0, {KNEE_LIMIT_DEG:g}) deg, got {self.knee_free_deg!r}")
+        if not 0.0 <= self.torso_free_deg < math.degrees(self.healthy_pitch):
+            raise InputError(f"torso_free_deg must lie in [0, {math.degrees(self.healthy_pitch):.1f}) deg (the alive "
+                             f"test), got {self.torso_free_deg!r}")
+        if self.max_episode_steps is not None and self.max_episode_steps < 1:
+            raise InputError(f"max_episode_steps must be >= 1 or none, got {self.max_episode_steps}")
+        if self.planar_min_samples < 1:
+            raise InputError(f"planar_min_samples must be >= 1, got {self.planar_min_samples}")
+
+    def updated(self, changes: Mapping[str, Any], source: str = "WalkerConfig", prefix: str = "") -> WalkerConfig:
+        """A copy with ``changes`` applied; unknown names and wrong types are one-line errors."""
+        names = [f.name for f in dataclasses.fields(self)]
+        hints = typing.get_type_hints(WalkerConfig)
+        values = {}
+        for key, value in changes.items():
+            if key not in names:
+                raise unknown_name(f"walker setting in {source}:", f"{prefix}{key}", [f"{prefix}{n}" for n in names])
+            values[key] = _coerce(value, hints[key], f"{prefix}{key}", source)
+        return dataclasses.replace(self, **values)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Every set field (None left out: TOML has no null), tuples as lists."""
+        return {name: list(value) if isinstance(value, tuple) else value
+                for name, value in dataclasses.asdict(self).items() if value is not None}
+
+
+def walker_setting_names() -> tuple[str, ...]:
+    return tuple(f.name for f in dataclasses.fields(WalkerConfig))
+
+
+def _coerce(value: Any, kind: Any, name: str, source: str) -> Any:
+    """``value`` as the field type ``kind`` (int, float, bool, str, tuple, dict, or an optional/union of them)."""
+    options = typing.get_args(kind) if isinstance(kind, types.UnionType) or typing.get_origin(kind) is typing.Union \
+        else (kind,)
+    if type(None) in options and (value is None or (isinstance(value, str) and value.lower() == "none")):
+        return None
+    for option in options:
+        if option is bool and isinstance(value, bool):
+            return value
+        if option is int and isinstance(value, int) and not isinstance(value, bool):
+            return value
+        if option is int and isinstance(value, float) and value.is_integer():
+            return int(value)
+        if option is float and isinstance(value, (int, float)) and not isinstance(value, bool) \
+                and math.isfinite(float(value)):
+            return float(value)
+        if option is str and isinstance(value, str):
+            return value
+        if option is tuple and isinstance(value, (list, tuple)) and all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
+            return tuple(float(v) for v in value)
+        if option is dict and isinstance(value, Mapping):
+            return dict(value)
+    wanted = " or ".join("none" if o is type(None) else ("a list of numbers" if o is tuple else getattr(o, "__name__", str(o)))
+                         for o in options)
+    raise InputError(f"{source}: {name} must be {wanted}, got {value!r}")
