@@ -183,7 +183,7 @@ def train(
     checkpoints/, policy.safetensors). Ctrl-C or SIGTERM writes a final checkpoint and
     exits cleanly; continue with --resume RUN_DIR.
     """
-    from planargait.learn.config import PAPER_EPISODES, TrainConfig, apply_overrides, load_config_file
+    from planargait.learn.config import PAPER_EPISODES, TrainConfig, apply_overrides, apply_values, load_config_file
     from planargait.learn.runs import RunDir
     from planargait.learn.trainer import train as run_training
 
@@ -195,9 +195,7 @@ def train(
         settings = load_config_file(config) if config is not None else TrainConfig()
     flags = {"preset": preset, "algo": algo, "episodes": episodes, "steps": steps, "seed": seed, "envs": envs,
              "init_from": init_from}
-    for name, value in flags.items():
-        if value is not None:
-            setattr(settings, name, value)
+    apply_values(settings, {name: value for name, value in flags.items() if value is not None}, "the command line")
     if paper_budget:
         settings.episodes = PAPER_EPISODES
     apply_overrides(settings, set_)

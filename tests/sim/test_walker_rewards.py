@@ -322,3 +322,19 @@ def test_free_ranges_are_checked(make_walker):
         make_walker(knee_free_deg=150.0)
     with pytest.raises(InputError, match="torso_free_deg"):
         make_walker(torso_free_deg=80.0)
+
+
+def test_the_reward_tables_are_generated_from_the_registry():
+    from planargait.sim import rewards
+    from planargait.sim.walker import WalkerEnv
+
+    for doc in (rewards.__doc__, WalkerEnv.__doc__):
+        lines = [line.strip() for line in doc.splitlines()]
+        start = lines.index(next(line for line in lines if line.startswith("| term ")))
+        table = lines[start + 2 : lines.index("", start)]
+        names = [row.split("|")[1].strip() for row in table if row.split("|")[1].strip()]
+        assert sorted(names) == sorted(TERM_NAMES)  # each term once, no stale row
+        assert "{reward_table}" not in doc and "{term_table}" not in doc
+    assert set(DEFAULT_WEIGHTS) == set(TERM_NAMES)
+    for terms, _ in PRESET_TERMS.values():
+        assert set(terms) <= set(TERM_NAMES)

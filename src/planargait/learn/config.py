@@ -277,6 +277,13 @@ def apply_overrides(config: TrainConfig, items: list[str]) -> TrainConfig:
     return config.validate()
 
 
+def apply_values(config: TrainConfig, values: dict[str, Any], source: str) -> TrainConfig:
+    """Set fields from nested ``values`` with the same names and type checks as ``--set``
+    (validated with the rest by :func:`apply_overrides` or :meth:`TrainConfig.validate`)."""
+    _apply(config, values, prefix="", source=source)
+    return config
+
+
 def _apply(target: Any, data: dict[str, Any], prefix: str, source: str) -> None:
     fields = {f.name: f for f in dataclasses.fields(target)}
     hints = typing.get_type_hints(type(target))

@@ -5,54 +5,20 @@ terms (each one also in ``info`` as ``reward_<name>``). A preset names the
 weights of its terms (terms it leaves out weigh 0) and the unit of eps; any
 weight can be overridden by name.
 
-============  =================================================================  ===========
-term          value per control step                                             weight
-============  =================================================================  ===========
-alive         +w if torso z > 0.8 m and |pitch| < 1.0 rad, else -w               1.0
-progress      w x (p_{t-1} - p_t), p = distance from the body to the target      121.2 (2/dt)
-joint         -w x (joints with |scaled position| > 0.99)                        0.1
-planar        per leg, at its heel strike: r_planar(eps) with k_planar = w       3.0
-electricity   -w x mean_i |a_i x 0.1 w_i| (a clipped action, w joint speed)      2.0
-torque        -w x mean_i a_i^2                                                  0.1
-heel_bonus    +w at each heel strike (no planarity: the ablation's control)      3.0
-pv3           per leg, per completed cycle: w x (1 - PV3 / 100) (PCA)            3.0
-foot_strike   -w at each touchdown that is not a heel strike                     10.0
-toe_off       -w at each liftoff that is not from the toes                       5.0
-step_rhythm   at each touchdown after one of the other leg: -w x (1 - min(T,     10.0
-              T') / max(T, T')) (T, T' = this and the previous step time); -w
-              when the same leg touches down twice in a row
-swing_rhythm  at each touchdown: -w x (1 - min(S, S') / max(S, S')), S this      10.0
-              leg's swing time, S' the other leg's last (no preset has it; set a
-              weight to add it: it catches a leg that only shuffles)
-support       w x (feet on the ground - 1): -w in flight, +w in double support   0.5
-knee_range    -w x mean over legs of max(0, knee flexion - knee_free_deg) /      2.0
-              (140 - knee_free_deg); knee flexion = thigh - shank elevation
-              (deg). No preset has it: the kinematics issue's candidate
-torso_lean    -w x max(0, |torso pitch| - torso_free_deg) / (57.3 -              2.0
-              torso_free_deg) (deg; 57.3 = the alive test's 1 rad). No preset
-============  =================================================================  ===========
+{term_table}
 
-The last two are not the paper's either: they penalise joints that leave a human
-range (knee flexion past about 75 deg, human walking peaks at 55-65; a torso
-leaning more than 5 deg), without any reference trajectory to track.
+foot_strike, toe_off, step_rhythm and support are not the paper's: they shape the
+gait events themselves (``humanlike`` switches them on beside the planar term) so
+that a walker can be asked for heel strike, toe off, even steps and double support
+directly. The event terms only ever take away: paying per good event is farmed by
+stepping in place (measured: a touchdown every 9 control steps at 0.3 m/s).
+knee_range and torso_lean are not the paper's either: they penalise joints that
+leave a human range (knee flexion past about 75 deg, where human walking peaks at
+55-65; a torso leaning more than 5 deg), with no reference trajectory to track.
 
-foot_strike, toe_off, step_rhythm and support are not the paper's: they shape the gait events themselves
-(``humanlike`` switches them on beside the planar term) so that a walker can be
-asked for heel strike, toe off, even steps and double support directly. The
-event terms only ever take away: paying per good event is farmed by stepping in
-place (measured: a touchdown every 9 control steps at 0.3 m/s).
+Both tables are generated from :data:`TERMS` and :data:`PRESET_TERMS`.
 
-============  ===========================================  ===========
-preset        terms                                        eps unit
-============  ===========================================  ===========
-proposed      alive, progress, joint, planar               rad
-comparative   alive, progress, joint, electricity, torque  (none)
-planar_deg    alive, progress, joint, planar               deg
-heel_bonus    alive, progress, joint, heel_bonus           (none)
-pv3           alive, progress, joint, pv3                  (none)
-humanlike     alive, progress, joint, planar, foot_strike, rad
-              toe_off, step_rhythm, support
-============  ===========================================  ===========
+{preset_table}
 """
 
 from __future__ import annotations
@@ -64,27 +30,45 @@ from dataclasses import dataclass, field
 from planargait.errors import InputError, unknown_name
 from planargait.gait.plane import ANGLE_UNITS
 
-TERM_NAMES = (
-    "alive", "progress", "joint", "planar", "electricity", "torque", "heel_bonus", "pv3",
-    "foot_strike", "toe_off", "step_rhythm", "support", "swing_rhythm", "knee_range", "torso_lean",
+
+@dataclass(frozen=True)
+class RewardTerm:
+    """One reward term: its name, default weight, and what it pays (one line, deg and s as named)."""
+
+    name: str
+    default_weight: float
+    doc: str
+
+
+TERMS: tuple[RewardTerm, ...] = (
+    RewardTerm("alive", 1.0, "+w if torso z > healthy_z and abs(pitch) < healthy_pitch, else -w"),
+    RewardTerm("progress", 121.2, "w x (p_{t-1} - p_t), p = distance body -> walk target (Gymperium's; body: mean "
+                                  "x, y of the links); with target_speed_mps: w x min(d, 2 v dt - d) (w = 2/dt)"),
+    RewardTerm("joint", 0.1, "-w x number of joints with abs(scaled position) > joint_limit_threshold"),
+    RewardTerm("planar", 3.0, "per leg, at its heel strike: fit foot = A thigh + B shank + C on the angles since its "
+                              "last heel strike (>= planar_min_samples), pay w(1 - eps/2) if eps < 1, w/(2 eps) "
+                              "otherwise; eps in planar_unit^2 (k_planar = w)"),
+    RewardTerm("electricity", 2.0, "-w x mean abs(a_i x 0.1 w_i), a clipped action, w joint speed"),
+    RewardTerm("torque", 0.1, "-w x mean a_i^2"),
+    RewardTerm("heel_bonus", 3.0, "+w per heel strike, planarity not looked at (the ablation's control)"),
+    RewardTerm("pv3", 3.0, "per leg, per complete cycle (heel strike to heel strike): w x (1 - PV3/100), PV3 from "
+                           "PCA of the cycle's angles"),
+    RewardTerm("foot_strike", 10.0, "-w per touchdown that is not a heel strike (flat, toe, mid)"),
+    RewardTerm("toe_off", 5.0, "-w per liftoff that is not from the toes"),
+    RewardTerm("step_rhythm", 10.0, "per touchdown after one of the other leg: -w x (1 - min(T, T')/max(T, T')), T "
+                                    "this step's time, T' the previous one's; -w when the same leg touches down "
+                                    "twice in a row"),
+    RewardTerm("support", 0.5, "w x (feet in raw contact - 1): -w in flight, +w in double support (with "
+                               "max_double_support_s: -w once double support lasts longer)"),
+    RewardTerm("swing_rhythm", 10.0, "per touchdown: -w x (1 - min(S, S')/max(S, S')), S this leg's swing time "
+                                     "(liftoff to touchdown), S' the other leg's last: catches a leg that shuffles"),
+    RewardTerm("knee_range", 2.0, "-w x mean over legs of max(0, knee - knee_free_deg)/(140 - knee_free_deg), knee "
+                                  "= thigh - shank elevation"),
+    RewardTerm("torso_lean", 2.0, "-w x max(0, abs(pitch) - torso_free_deg)/(57.3 - torso_free_deg), pitch in deg "
+                                  "(57.3 = the alive test's 1 rad)"),
 )
-DEFAULT_WEIGHTS = {
-    "alive": 1.0,
-    "progress": 121.2,
-    "joint": 0.1,
-    "planar": 3.0,
-    "electricity": 2.0,
-    "torque": 0.1,
-    "heel_bonus": 3.0,
-    "pv3": 3.0,
-    "foot_strike": 10.0,
-    "toe_off": 5.0,
-    "step_rhythm": 10.0,
-    "support": 0.5,
-    "swing_rhythm": 10.0,
-    "knee_range": 2.0,
-    "torso_lean": 2.0,
-}
+TERM_NAMES = tuple(term.name for term in TERMS)
+DEFAULT_WEIGHTS = {term.name: term.default_weight for term in TERMS}
 _BASE = ("alive", "progress", "joint")
 PRESET_TERMS: dict[str, tuple[tuple[str, ...], str]] = {
     "proposed": (_BASE + ("planar",), "rad"),
@@ -95,6 +79,32 @@ PRESET_TERMS: dict[str, tuple[tuple[str, ...], str]] = {
     "humanlike": (_BASE + ("planar", "foot_strike", "toe_off", "step_rhythm", "support"), "rad"),
 }
 PRESETS = tuple(PRESET_TERMS)
+
+
+def term_table(width: int = 66) -> str:
+    """The terms as a Markdown table (name, what each pays, default weight, the presets that use it)."""
+    import textwrap
+
+    rows = []
+    for term in TERMS:
+        used = [preset for preset, (names, _) in PRESET_TERMS.items() if term.name in names]
+        weight = f"{term.default_weight:g}" + ("" if used else " (opt-in)")
+        lines = textwrap.wrap(term.doc, width)
+        rows.append(f"| {term.name:<12} | {lines[0]:<{width}} | {weight:<14} | {', '.join(used) or '-'} |")
+        rows.extend(f"| {'':<12} | {line:<{width}} | {'':<14} | |" for line in lines[1:])
+    header = f"| {'term':<12} | {'value per control step':<{width}} | {'weight':<14} | presets |"
+    rule = f"|{'-' * 14}|{'-' * (width + 2)}|{'-' * 16}|---------|"
+    return "\n".join([header, rule, *rows])
+
+
+def preset_table() -> str:
+    """The presets as a Markdown table (their terms and the unit of eps)."""
+    rows = [f"| {name:<12} | {', '.join(terms)} | {unit if 'planar' in terms else '-'} |"
+            for name, (terms, unit) in PRESET_TERMS.items()]
+    return "\n".join(["| preset       | terms | eps unit |", "|---|---|---|", *rows])
+
+
+__doc__ = __doc__.replace("{term_table}", term_table()).replace("{preset_table}", preset_table())
 
 
 @dataclass(frozen=True)

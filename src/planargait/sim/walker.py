@@ -7,6 +7,7 @@ import functools
 import math
 import os
 import sys
+import textwrap
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -19,7 +20,7 @@ from planargait.gait.accumulator import PlanarAccumulator
 from planargait.gait.events import StreamingContactEvents
 from planargait.sim import robot
 from planargait.sim.config import KNEE_LIMIT_DEG, WalkerConfig, walker_setting_names
-from planargait.sim.rewards import TERM_NAMES, resolve_reward
+from planargait.sim.rewards import TERM_NAMES, resolve_reward, term_table
 
 RESET_OPTIONS = ("qpos", "qvel")
 NO_CONTACT_S = -1.0  # info's contact location of a foot without contact (NaN in trajectory.npz)
@@ -110,38 +111,12 @@ class WalkerEnv(gym.Env):
     (below). Override any weight
     by name with ``reward_weights={"planar": 5.0}``.
 
-    | Term        | Per control step                                                    | Default weight w |
-    |-------------|---------------------------------------------------------------------|------------------|
-    | alive       | +w if torso z > ``healthy_z`` and abs(pitch) < ``healthy_pitch``, else -w | 1.0        |
-    | progress    | w x (p_{t-1} - p_t), p = distance body -> walk target (Gymperium's  | 121.2 (= 2/dt)   |
-    |             | with ``target_speed_mps``: w x min(d, 2 v dt - d), d = p_{t-1} - p_t |                  |
-    |             | body position: mean x, y of the links, torso z)                     |                  |
-    | joint       | -w x number of joints with abs(scaled position) > 0.99              | 0.1              |
-    | planar      | per leg, at its heel strike (debounced, SPEC 2.2): fit gamma =      | 3.0 (k_planar)   |
-    |             | A alpha + B beta + C on the angles since its last heel strike       |                  |
-    |             | (>= ``planar_min_samples``), pay w(1 - eps/2) if eps < 1, w/(2 eps) |                  |
-    |             | otherwise; eps in ``planar_unit``^2 (rad by default)                |                  |
-    | electricity | -w x mean abs(a_i x 0.1 w_i), a clipped action, w joint speed       | 2.0              |
-    | torque      | -w x mean a_i^2                                                     | 0.1              |
-    | heel_bonus  | +w per heel strike (planarity not looked at)                        | 3.0              |
-    | pv3         | per leg, per complete cycle (heel strike to heel strike):           | 3.0              |
-    |             | w x (1 - PV3/100), PV3 from PCA of the cycle's angles               |                  |
-    | foot_strike | per touchdown that is not a heel strike (flat, toe, mid): -w        | 10.0             |
-    | toe_off     | per liftoff that is not from the toes: -w                           | 5.0              |
-    | step_rhythm | per touchdown after one of the other leg: -w x (1 - min(T, T') /    | 10.0             |
-    |             | max(T, T')), T this step's time, T' the previous one's (0 for the   |                  |
-    |             | first two); -w if the same leg touched down twice in a row          |                  |
-    | swing_rhythm| per touchdown: -w x (1 - min(S, S')/max(S, S')), S this leg's swing | 0 (opt-in)       |
-    |             | time (liftoff to touchdown), S' the other leg's last one            |                  |
-    | support     | w x (feet in raw contact - 1): -w in flight, +w in double support   | 0.5              |
-    |             | (with ``max_double_support_s``: -w once double support lasts longer) |                  |
-    | knee_range  | -w x mean over legs of max(0, knee - ``knee_free_deg``) / (140 -     | 0 (opt-in; 2.0)  |
-    |             | ``knee_free_deg``), knee = thigh - shank elevation (deg)             |                  |
-    | torso_lean  | -w x max(0, abs(pitch) - ``torso_free_deg``) / (57.3 -               | 0 (opt-in; 2.0)  |
-    |             | ``torso_free_deg``), pitch in deg                                    |                  |
+{reward_table}
 
-    The last four are not the paper's; the ``humanlike`` preset (proposed plus these
-    four) asks for the gait events directly, pair it with ``target_speed_mps``.
+    foot_strike, toe_off, step_rhythm and support are not the paper's; the
+    ``humanlike`` preset (proposed plus these four) asks for the gait events
+    directly, pair it with ``target_speed_mps``. The table is generated from
+    :data:`planargait.sim.rewards.TERMS`.
     The event terms are penalties only: a first version that also paid +w per heel
     strike, toe off and even step was farmed by stepping in place every 0.15 s.
 
@@ -839,6 +814,9 @@ class WalkerEnv(gym.Env):
         )
         image = np.asarray(pixels, dtype=np.uint8).reshape(self.height, self.width, 4)
         return np.ascontiguousarray(image[:, :, :3])
+
+
+WalkerEnv.__doc__ = WalkerEnv.__doc__.replace("{reward_table}", textwrap.indent(term_table(), "    "))
 
 
 def _argument_names() -> tuple[str, ...]:
