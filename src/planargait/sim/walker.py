@@ -21,9 +21,9 @@ from planargait.gait.events import StreamingContactEvents
 from planargait.sim import robot
 from planargait.sim.config import KNEE_LIMIT_DEG, WalkerConfig, walker_setting_names
 from planargait.sim.rewards import TERM_NAMES, resolve_reward, term_table
+from planargait.sim.sensing import assemble_sense
 
 RESET_OPTIONS = ("qpos", "qvel")
-NO_CONTACT_S = -1.0  # info's contact location of a foot without contact (NaN in trajectory.npz)
 _REWARD_KEYS = tuple(f"reward_{name}" for name in TERM_NAMES)
 _ALL_LINKS = list(range(robot.N_LINKS))
 _STATE_JOINTS = list(robot.ROOT_JOINTS + robot.JOINT_LINKS)
@@ -415,97 +415,21 @@ class WalkerEnv(gym.Env):
 
         q = [s[0] for s in states[3:]]
         qd = [s[1] for s in states[3:]]
-        tx, ty, tz = torso[0]
-        roll, pitch, yaw = self._euler(torso[1])
-        vel = torso[6]
+        root = [s[0] for s in states[:3]]
+        root[1] += robot.TORSO_START_Z_M
         # Root links 0-2 sit at the pitch hinge, which is the torso link's frame.
-        pivot = torso[4]
-        sum_x = 3.0 * pivot[0] + tx
-        sum_y = 3.0 * pivot[1] + ty
-        length = robot.FOOT_LENGTH_M
-        points = []
-        axes = []
-        angles = []
-        atan2 = math.atan2
-        for leg in (0, 1):
-            hip = links[1 + 3 * leg][4]
-            knee = links[2 + 3 * leg][4]
-            ankle_state = links[3 + 3 * leg]
-            ax, ay, az = ankle_state[4]
-            qx, qy, qz, qw = ankle_state[5]
-            ux = 1.0 - 2.0 * (qy * qy + qz * qz)
-            uy = 2.0 * (qx * qy + qw * qz)
-            uz = 2.0 * (qx * qz - qw * qy)
-            toe = (ax + length * ux, ay + length * uy, az + length * uz)
-            axes.append((ax, ay, az, ux, uy, uz))
-            points += (hip, knee, (ax, ay, az), (ax, ay, az), toe)
-            # SPEC 2.1 elevation angles (= gait.angles.elevation_angles_deg of the points).
-            angles += (
-                atan2(knee[0] - hip[0], hip[2] - knee[2]),
-                atan2(ax - knee[0], knee[2] - az),
-                atan2(ux, -uz),
-            )
-            # hip + knee + ankle frames, thigh, shank and foot centres of mass.
-            sum_x += 1.5 * hip[0] + 2.0 * knee[0] + 2.0 * ax + 0.5 * toe[0]
-            sum_y += 1.5 * hip[1] + 2.0 * knee[1] + 2.0 * ay + 0.5 * toe[1]
-
-        contact = [False, False]
-        s_min = [math.nan, math.nan]
-        s_max = [math.nan, math.nan]
+        frames = [(links[1 + 3 * leg][4], links[2 + 3 * leg][4], links[3 + 3 * leg][4], links[3 + 3 * leg][5])
+                  for leg in (0, 1)]
+        foot_contacts: tuple[list, list] = ([], [])
         left_foot, right_foot = robot.FOOT_LINKS
-        inv_length = 1.0 / length
         for point in contacts:
             link = point[3]
             if link == left_foot:
-                leg = 0
+                foot_contacts[0].append(point[5])
             elif link == right_foot:
-                leg = 1
-            else:
-                continue
-            ax, ay, az, ux, uy, uz = axes[leg]
-            px, py, pz = point[5]
-            s = ((px - ax) * ux + (py - ay) * uy + (pz - az) * uz) * inv_length
-            s = 0.0 if s < 0.0 else (1.0 if s > 1.0 else s)
-            if contact[leg]:
-                if s < s_min[leg]:
-                    s_min[leg] = s
-                if s > s_max[leg]:
-                    s_max[leg] = s
-            else:
-                contact[leg] = True
-                s_min[leg] = s_max[leg] = s
-        # Bullet adds about one point per collision pass to a capsule's contact
-        # manifold, so a foot landing flat often shows only one end at first.
-        # A foot in contact also touches at each end whose lowest point lies
-        # within the tolerance of the ground (the plane z = 0).
-        tolerance = self.foot_contact_tolerance_m + robot.FOOT_RADIUS_M
-        for leg in (0, 1):
-            if contact[leg]:
-                ax, ay, az, ux, uy, uz = axes[leg]
-                if az <= tolerance:
-                    s_min[leg] = 0.0
-                if az + length * uz <= tolerance:
-                    s_max[leg] = 1.0
-
-        root = [s[0] for s in states[:3]]
-        root[1] += robot.TORSO_START_Z_M
-        return {
-            "q": q,
-            "qd": qd,
-            "qpos": root + q,
-            "qvel": [s[1] for s in states[:3]] + qd,
-            "torso_xyz": (tx, ty, tz),
-            "rpy": (roll, pitch, yaw),
-            "vel": vel,
-            "body_xy": (sum_x / robot.N_LINKS, sum_y / robot.N_LINKS),
-            "points": np.array(points).reshape(2, 5, 3),
-            "elevation": np.degrees(np.array(angles)).reshape(2, 3),
-            "contact": np.array(contact),
-            "s_min": np.array(s_min),
-            "s_max": np.array(s_max),
-            "info_s_min": np.array([s_min[0] if contact[0] else NO_CONTACT_S, s_min[1] if contact[1] else NO_CONTACT_S]),
-            "info_s_max": np.array([s_max[0] if contact[0] else NO_CONTACT_S, s_max[1] if contact[1] else NO_CONTACT_S]),
-        }
+                foot_contacts[1].append(point[5])
+        return assemble_sense(q, qd, root, [s[1] for s in states[:3]], torso[0], self._euler(torso[1]), torso[6],
+                              torso[4], frames, foot_contacts, self.foot_contact_tolerance_m)
 
     def _observe(self, sense: dict[str, Any]) -> tuple[np.ndarray, float, int, bool]:
         """Observation, distance to target, joints at limit, finite state."""

@@ -1,0 +1,122 @@
+"""What the walker senses, assembled from an engine's raw frames and contacts.
+
+Both physics engines give the same raw data: joint angles and speeds, the torso's
+frame and velocity, the world frames of the hip, knee and ankle joints with the
+foot's orientation, and the world points where each foot touches the ground.
+:func:`assemble_sense` turns them into the one record the environment reads:
+segment end points, elevation angles (SPEC 2.1), the body position of Gymperium,
+and per foot whether it touches and where along it (s = 0 heel, 1 toe).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from planargait.sim import robot
+
+NO_CONTACT_S = -1.0  # info's contact location of a foot without contact (NaN in trajectory.npz)
+
+
+def assemble_sense(
+    q: list[float],
+    qd: list[float],
+    root: list[float],
+    root_rates: list[float],
+    torso_xyz: Sequence[float],
+    rpy: Sequence[float],
+    torso_velocity: Sequence[float],
+    pivot: Sequence[float],
+    frames: list[tuple[Sequence[float], Sequence[float], Sequence[float], Sequence[float]]],
+    foot_contacts: tuple[list, list],
+    foot_contact_tolerance_m: float,
+) -> dict[str, Any]:
+    """The sensing record of one instant.
+
+    Args:
+        q, qd: the six joint angles (rad) and speeds, leg order.
+        root, root_rates: (x m, torso z m, pitch rad) and their rates.
+        torso_xyz, rpy, torso_velocity: the torso's centre, orientation and linear velocity.
+        pivot: world position of the pitch hinge (where the root links sit).
+        frames: per leg (hip, knee, ankle) world positions and the foot's orientation
+            quaternion (x, y, z, w), whose x axis runs heel -> toe.
+        foot_contacts: per leg, the world points where that foot touches the ground.
+        foot_contact_tolerance_m: while a foot is in contact, each end of it within
+            this height (plus the foot radius) of the ground counts as touching.
+    """
+    tx, ty, tz = torso_xyz
+    sum_x = 3.0 * pivot[0] + tx
+    sum_y = 3.0 * pivot[1] + ty
+    length = robot.FOOT_LENGTH_M
+    points = []
+    axes = []
+    angles = []
+    atan2 = math.atan2
+    for leg in (0, 1):
+        hip, knee, (ax, ay, az), (qx, qy, qz, qw) = frames[leg]
+        ux = 1.0 - 2.0 * (qy * qy + qz * qz)
+        uy = 2.0 * (qx * qy + qw * qz)
+        uz = 2.0 * (qx * qz - qw * qy)
+        toe = (ax + length * ux, ay + length * uy, az + length * uz)
+        axes.append((ax, ay, az, ux, uy, uz))
+        points += (hip, knee, (ax, ay, az), (ax, ay, az), toe)
+        # SPEC 2.1 elevation angles (= gait.angles.elevation_angles_deg of the points).
+        angles += (
+            atan2(knee[0] - hip[0], hip[2] - knee[2]),
+            atan2(ax - knee[0], knee[2] - az),
+            atan2(ux, -uz),
+        )
+        # hip + knee + ankle frames, thigh, shank and foot centres of mass.
+        sum_x += 1.5 * hip[0] + 2.0 * knee[0] + 2.0 * ax + 0.5 * toe[0]
+        sum_y += 1.5 * hip[1] + 2.0 * knee[1] + 2.0 * ay + 0.5 * toe[1]
+
+    contact = [False, False]
+    s_min = [math.nan, math.nan]
+    s_max = [math.nan, math.nan]
+    inv_length = 1.0 / length
+    for leg in (0, 1):
+        ax, ay, az, ux, uy, uz = axes[leg]
+        for px, py, pz in foot_contacts[leg]:
+            s = ((px - ax) * ux + (py - ay) * uy + (pz - az) * uz) * inv_length
+            s = 0.0 if s < 0.0 else (1.0 if s > 1.0 else s)
+            if contact[leg]:
+                if s < s_min[leg]:
+                    s_min[leg] = s
+                if s > s_max[leg]:
+                    s_max[leg] = s
+            else:
+                contact[leg] = True
+                s_min[leg] = s_max[leg] = s
+    # Bullet adds about one point per collision pass to a capsule's contact
+    # manifold, so a foot landing flat often shows only one end at first.
+    # A foot in contact also touches at each end whose lowest point lies
+    # within the tolerance of the ground (the plane z = 0).
+    tolerance = foot_contact_tolerance_m + robot.FOOT_RADIUS_M
+    for leg in (0, 1):
+        if contact[leg]:
+            ax, ay, az, ux, uy, uz = axes[leg]
+            if az <= tolerance:
+                s_min[leg] = 0.0
+            if az + length * uz <= tolerance:
+                s_max[leg] = 1.0
+
+    return {
+        "q": q,
+        "qd": qd,
+        "qpos": root + q,
+        "qvel": list(root_rates) + qd,
+        "torso_xyz": (tx, ty, tz),
+        "rpy": tuple(rpy),
+        "vel": torso_velocity,
+        "body_xy": (sum_x / robot.N_LINKS, sum_y / robot.N_LINKS),
+        "points": np.array(points).reshape(2, 5, 3),
+        "elevation": np.degrees(np.array(angles)).reshape(2, 3),
+        "contact": np.array(contact),
+        "s_min": np.array(s_min),
+        "s_max": np.array(s_max),
+        "info_s_min": np.array([s_min[0] if contact[0] else NO_CONTACT_S, s_min[1] if contact[1] else NO_CONTACT_S]),
+        "info_s_max": np.array([s_max[0] if contact[0] else NO_CONTACT_S, s_max[1] if contact[1] else NO_CONTACT_S]),
+    }
