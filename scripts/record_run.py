@@ -1,6 +1,6 @@
 """Make the compact, committed record of a run: the data behind every number, without checkpoints.
 
-Usage: .venv/bin/python scripts/record_run.py RUN NAME [--episodes 20 --seed 1000] [--no-evaluate]
+Usage: .venv/bin/python scripts/record_run.py RUN NAME [--episodes 20 --seed 1000] [--backend mujoco] [--no-evaluate]
 
 Writes results/records/NAME/:
   config.toml               the run's full TrainConfig (preset, algo, seed, every override)
@@ -9,7 +9,7 @@ Writes results/records/NAME/:
   evaluation/gait.json      its aggregate gait report
   pipeline.json             env steps, wall time and steps/s of the training
 
-An existing RUN/evaluation made with the same episodes and seed is reused.
+An existing RUN/evaluation-SEED-EPISODES (RUN/evaluation-BACKEND-SEED-EPISODES with --backend) is reused.
 """
 
 from __future__ import annotations
@@ -44,17 +44,20 @@ def main() -> None:
     parser.add_argument("name")
     parser.add_argument("--episodes", type=int, default=20)
     parser.add_argument("--seed", type=int, default=1000)
+    parser.add_argument("--backend", default=None, help="evaluate on this physics engine (default: the training one)")
     parser.add_argument("--no-evaluate", action="store_true", help="record training only (curves, no gait)")
     args = parser.parse_args()
     target = RECORDS / args.name
     # The evaluation comes first, so that an interrupted or failed one leaves no partial record.
     evaluation = None
     if not args.no_evaluate:
-        evaluation = args.run / f"evaluation-{args.seed}-{args.episodes}"
+        engine = f"{args.backend}-" if args.backend else ""
+        evaluation = args.run / f"evaluation-{engine}{args.seed}-{args.episodes}"
         if not (evaluation / "gait.json").is_file():
             from planargait.evaluate import evaluate
 
-            evaluate(args.run, out=evaluation, episodes=args.episodes, seed=args.seed, figures=False)
+            evaluate(args.run, out=evaluation, episodes=args.episodes, seed=args.seed, figures=False,
+                     backend=args.backend)
     target.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(args.run / "config.toml", target / "config.toml")
     metrics = (args.run / "metrics.csv").read_text()

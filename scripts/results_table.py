@@ -65,6 +65,8 @@ def _method(config) -> str:
     speed = config.env.target_speed_mps
     if speed is not None:
         extras.insert(0, f"{speed:g} m/s")
+    if config.env.backend != "pybullet":
+        extras.insert(0, config.env.backend)
     return f"{config.preset} ({config.algo}{', ' if extras else ''}{', '.join(extras)})"
 
 
@@ -83,6 +85,8 @@ def main(args: list[str]) -> None:
     columns = sorted(groups)
     print("| measure | " + " | ".join(f"{c}, {len(groups[c])} seed{'s' if len(groups[c]) > 1 else ''}" for c in columns) + " |")
     print("|---|" + "---|" * len(columns))
+    engines = [aggregate(groups[c], source=c).get("engine") or "pybullet (before 0.3: not recorded)" for c in columns]
+    print("| physics engine | " + " | ".join(engines) + " |")
     for label, get, get_spread in ROWS:
         cells = []
         for column in columns:

@@ -1,3 +1,9 @@
+import os
+
+# MuJoCo picks its OpenGL at import: off-screen (EGL) unless a display is there.
+if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
+    os.environ["MUJOCO_GL"] = "egl"
+
 import numpy as np
 import pytest
 

@@ -215,6 +215,7 @@ def evaluate(
     episodes: Annotated[int, typer.Option(help="Episodes, reset seeds SEED, SEED+1, ...")] = 5,
     seed: Annotated[int, typer.Option(help="First reset seed.")] = 0,
     preset: Annotated[str | None, typer.Option(help="Reward preset to evaluate under (default: the training preset).")] = None,
+    backend: Annotated[str | None, typer.Option(help="Physics engine to evaluate on: pybullet or mujoco (default: the training one).")] = None,
     video: Annotated[bool, typer.Option("--video", help="Also write video.gif (and video.mp4) of the featured episode.")] = False,
     figures: Annotated[bool, typer.Option(help="Write the figures.")] = True,
     human_loop: Annotated[bool, typer.Option("--human-loop", help="Draw the bundled human trial's loop in the elevation-angle figure.")] = False,
@@ -227,7 +228,7 @@ def evaluate(
     """
     from planargait.evaluate import evaluate as run_evaluation
 
-    result = run_evaluation(policy, out=out, episodes=episodes, seed=seed, preset=preset, video=video,
+    result = run_evaluation(policy, out=out, episodes=episodes, seed=seed, preset=preset, backend=backend, video=video,
                             figures=figures, human_loop=human_loop, progress=lambda done, total: console.print(f"episode {done}/{total}", end="\r"))
     print_evaluation(result)
     console.print(f"wrote the evaluation to {result.out}")
@@ -301,7 +302,8 @@ def print_evaluation(result) -> None:
     from planargait.report.document import ResultView, metric_rows
 
     label = f"{result.config.preset} ({result.policy.algo})"
-    table = Table(title=f"Evaluation of {result.policy.source}: {len(result.episodes)} episodes, mean ± sd",
+    table = Table(title=f"Evaluation of {result.policy.source} on {result.config.env.backend}: "
+                        f"{len(result.episodes)} episodes, mean ± sd",
                   title_justify="left")
     table.add_column("measure")
     table.add_column(label, justify="right")

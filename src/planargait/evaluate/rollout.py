@@ -51,11 +51,14 @@ class Evaluation:
     summary: dict[str, Any]
 
 
-def evaluation_config(policy: LoadedPolicy, preset: str | None) -> TrainConfig:
-    """The policy's training config, with another reward preset if asked (same observation)."""
-    if preset is None:
-        return policy.config
-    return dataclasses.replace(policy.config, preset=preset).validate()
+def evaluation_config(policy: LoadedPolicy, preset: str | None, backend: str | None = None) -> TrainConfig:
+    """The policy's training config, with another reward preset or physics engine if asked (same observation)."""
+    config = policy.config
+    if preset is not None:
+        config = dataclasses.replace(config, preset=preset)
+    if backend is not None:
+        config = dataclasses.replace(config, env=config.env.updated({"backend": backend}, source="--backend"))
+    return config.validate()
 
 
 def check_observation_size(policy: LoadedPolicy, config: TrainConfig) -> None:
@@ -124,7 +127,7 @@ def _maybe_render(env, step: int, render_steps, frames: dict) -> None:
 def evaluate(policy_or_run: str | Path, out: str | Path | None = None, episodes: int = 5, seed: int = 0,
              preset: str | None = None, video: bool = False, figures: bool = True,
              human_loop: bool = False, progress=None, video_every: int = 2,
-             video_size: tuple[int, int] = (480, 360)) -> Evaluation:
+             video_size: tuple[int, int] = (480, 360), backend: str | None = None) -> Evaluation:
     """Evaluate a policy (file, run folder or checkpoint) and write the results into ``out``."""
     if episodes < 1:
         raise InputError(f"--episodes must be >= 1, got {episodes}")
@@ -132,7 +135,7 @@ def evaluate(policy_or_run: str | Path, out: str | Path | None = None, episodes:
 
     source = resolve_policy_source(policy_or_run)
     policy = load_policy(source)
-    config = evaluation_config(policy, preset)
+    config = evaluation_config(policy, preset, backend)
     check_observation_size(policy, config)
     out = Path(out) if out is not None else default_out(source)
     with staged_folder(out, replace=True) as staging:
@@ -154,6 +157,7 @@ def evaluate(policy_or_run: str | Path, out: str | Path | None = None, episodes:
         summary = aggregate([r.report.to_dict() for r in results], source=str(source))
         summary["policy"] = {"source": str(source), "algo": policy.algo, "trained_preset": policy.config.preset}
         summary["preset"] = config.preset
+        summary["engine"] = config.env.backend
         summary["seeds"] = [r.seed for r in results]
         summary["return_mean"] = float(np.mean([r.episode_return for r in results]))
         atomic_write_text(staging / "gait.json", json.dumps(summary, indent=2, allow_nan=False) + "\n")

@@ -32,6 +32,7 @@ class GaitRecording:
         joint_speeds: (T, 6) rad/s, torques: (T, 6) N m, or None.
         mass_kg: total body mass for the cost of transport, or None.
         fell: whether the recording ended in a fall, or None if unknown.
+        engine: the physics engine of a simulation (pybullet, mujoco), or None.
         notes: remarks carried into the report (choices made, data fixed up).
         attribution: credit line the data's licence asks for, shown on figures.
     """
@@ -54,6 +55,7 @@ class GaitRecording:
     torques: np.ndarray | None = None
     mass_kg: float | None = None
     fell: bool | None = None
+    engine: str | None = None
     notes: list[str] = field(default_factory=list)
     attribution: str | None = None
 

@@ -118,6 +118,7 @@ class GaitReport:
     torso_pitch_max_deg: float | None = None
     torso_pitch_range_deg: float | None = None
     kinematic_reference: str | None = None
+    engine: str | None = None
     notes: list[str] = field(default_factory=list)
 
     def to_dict(self) -> dict[str, Any]:
@@ -216,6 +217,7 @@ def gait_report(
         duty_factor=_mean_or_none([legs[n].duty_factor for n in LEG_NAMES if legs[n].duty_factor is not None]),
         **torso_pitch_summary(recording.torso_pitch_deg),
         kinematic_reference=kinematic_reference.name if kinematic_reference is not None else None,
+        engine=recording.engine,
         notes=notes,
     )
 

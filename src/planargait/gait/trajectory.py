@@ -53,6 +53,7 @@ TRAJECTORY_SHAPES: dict[str, tuple] = {
     "dt": (),
     "mass_kg": (),
     "terminated": (),
+    "engine": (),
 }
 REQUIRED_KEYS = ("t", "elevation")
 RAW_CONTACT_KEYS = ("contact", "contact_s_min", "contact_s_max")
@@ -176,6 +177,7 @@ def recording_from_trajectory(
         torques=_optional(arrays, "torques"),
         mass_kg=float(arrays["mass_kg"]) if "mass_kg" in arrays else None,
         fell=bool(arrays["terminated"]) if "terminated" in arrays else None,
+        engine=str(arrays["engine"]) if "engine" in arrays else None,
         notes=notes,
     )
 

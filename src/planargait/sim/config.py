@@ -22,6 +22,7 @@ from planargait.errors import InputError, unknown_name
 from planargait.gait.events import DEFAULT_MIN_HOLD_STEPS
 from planargait.gait.plane import ANGLE_UNITS
 
+BACKENDS = ("pybullet", "mujoco")
 KNEE_LIMIT_DEG = 140.0  # the knee's flexion limit (Table 2), where knee_range reaches its weight
 
 
@@ -35,6 +36,8 @@ def _f(default: Any, help: str) -> Any:
 class WalkerConfig:
     """Physics, sensing and reward-shape settings of the walker (SPEC 1.1-1.3, 2.2)."""
 
+    backend: str = _f("pybullet", "physics engine: pybullet (the paper's Gymperium walker) or mujoco (the same "
+                                  "robot, data/mjcf/walker2d_mujoco.xml)")
     planar_unit: str | None = _f(None, "unit of eps for the planar term, rad or deg (none: the preset's)")
     planar_min_samples: int = _f(10, "a heel-strike cycle with fewer samples pays no planar reward (SPEC 1.3)")
     min_hold_steps: int = _f(DEFAULT_MIN_HOLD_STEPS, "contact debounce in control steps (SPEC 2.2; 1 = none)")
@@ -72,6 +75,8 @@ class WalkerConfig:
                                       "yes, except in training envs (faster)")
 
     def __post_init__(self) -> None:
+        if self.backend not in BACKENDS:
+            raise unknown_name("physics backend", self.backend, BACKENDS)
         if self.planar_unit is not None and self.planar_unit not in ANGLE_UNITS:
             raise unknown_name("angle unit", self.planar_unit, ANGLE_UNITS)
         if not (self.control_dt > 0 and self.substeps >= 1):

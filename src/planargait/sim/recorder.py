@@ -124,6 +124,7 @@ class TrajectoryRecorder(gym.Wrapper):
         arrays["dt"] = np.float64(self.env.unwrapped.dt)
         arrays["mass_kg"] = np.float64(self.env.unwrapped.mass_kg)
         arrays["terminated"] = np.bool_(self._terminated)
+        arrays["engine"] = np.array(self.env.unwrapped.config.backend)
         path = Path(self.path_template.format(episode=self.episode)) if "{" in self.path_template else Path(self.path_template)
         self.last_path = save_trajectory(path, arrays)
         self._saved = True

@@ -66,6 +66,10 @@ LEFT_LINKS = (10, 11, 12, 13, 14, 15)
 RIGHT_LINKS = (4, 5, 6, 7, 8, 9)
 FOOT_LENGTH_M = 0.2
 FOOT_RADIUS_M = 0.06
+# Colours of the rendered robot on either engine: left leg red, right leg blue (as in the figures).
+LEFT_RGBA = (0.85, 0.12, 0.12, 1.0)
+RIGHT_RGBA = (0.25, 0.35, 0.75, 1.0)
+TORSO_RGBA = (0.55, 0.55, 0.55, 1.0)
 TORSO_START_Z_M = 1.25  # torso centre at zero root joints
 
 

@@ -41,8 +41,8 @@ def assemble_sense(
         root, root_rates: (x m, torso z m, pitch rad) and their rates.
         torso_xyz, rpy, torso_velocity: the torso's centre, orientation and linear velocity.
         pivot: world position of the pitch hinge (where the root links sit).
-        frames: per leg (hip, knee, ankle) world positions and the foot's orientation
-            quaternion (x, y, z, w), whose x axis runs heel -> toe.
+        frames: per leg (hip, knee, ankle) world positions and the unit vector along
+            the foot from heel to toe.
         foot_contacts: per leg, the world points where that foot touches the ground.
         foot_contact_tolerance_m: while a foot is in contact, each end of it within
             this height (plus the foot radius) of the ground counts as touching.
@@ -56,10 +56,7 @@ def assemble_sense(
     angles = []
     atan2 = math.atan2
     for leg in (0, 1):
-        hip, knee, (ax, ay, az), (qx, qy, qz, qw) = frames[leg]
-        ux = 1.0 - 2.0 * (qy * qy + qz * qz)
-        uy = 2.0 * (qx * qy + qw * qz)
-        uz = 2.0 * (qx * qz - qw * qy)
+        hip, knee, (ax, ay, az), (ux, uy, uz) = frames[leg]
         toe = (ax + length * ux, ay + length * uy, az + length * uz)
         axes.append((ax, ay, az, ux, uy, uz))
         points += (hip, knee, (ax, ay, az), (ax, ay, az), toe)
@@ -120,3 +117,9 @@ def assemble_sense(
         "info_s_min": np.array([s_min[0] if contact[0] else NO_CONTACT_S, s_min[1] if contact[1] else NO_CONTACT_S]),
         "info_s_max": np.array([s_max[0] if contact[0] else NO_CONTACT_S, s_max[1] if contact[1] else NO_CONTACT_S]),
     }
+
+
+def foot_axis_from_quaternion(quaternion: Sequence[float]) -> tuple[float, float, float]:
+    """The x axis of a frame given as a quaternion (x, y, z, w): PyBullet's foot frame runs heel -> toe along it."""
+    qx, qy, qz, qw = quaternion
+    return (1.0 - 2.0 * (qy * qy + qz * qz), 2.0 * (qx * qy + qw * qz), 2.0 * (qx * qz - qw * qy))

@@ -2,11 +2,8 @@
 
 from __future__ import annotations
 
-import contextlib
-import functools
 import math
 import os
-import sys
 import textwrap
 from collections.abc import Mapping, Sequence
 from typing import Any
@@ -21,39 +18,11 @@ from planargait.gait.events import StreamingContactEvents
 from planargait.sim import robot
 from planargait.sim.config import KNEE_LIMIT_DEG, WalkerConfig, walker_setting_names
 from planargait.sim.rewards import TERM_NAMES, resolve_reward, term_table
-from planargait.sim.sensing import assemble_sense
+from planargait.sim.sensing import assemble_sense, foot_axis_from_quaternion
 
 RESET_OPTIONS = ("qpos", "qvel")
 _REWARD_KEYS = tuple(f"reward_{name}" for name in TERM_NAMES)
-_ALL_LINKS = list(range(robot.N_LINKS))
-_STATE_JOINTS = list(robot.ROOT_JOINTS + robot.JOINT_LINKS)
-# Torso, then per leg (left, right) the hip, knee and ankle frames.
-_FRAME_LINKS = [robot.TORSO_LINK, 10, 12, 14, 4, 6, 8]
-_PROCESS_LOCAL = (
-    "_client", "_client_pid", "_sense", "_torque_mode", "_euler", "_get_joint_states", "_get_link_states",
-    "_get_link_state", "_get_contact_points", "_set_motors", "_step_simulation",
-)
-_LEFT_RGBA = (0.85, 0.12, 0.12, 1.0)
-_RIGHT_RGBA = (0.25, 0.35, 0.75, 1.0)
-_TORSO_RGBA = (0.55, 0.55, 0.55, 1.0)
-
-
-@contextlib.contextmanager
-def _silenced_stdout_fd():
-    """Drop what C code writes to file descriptor 1 (PyBullet's connect prints ``argv[0]=``)."""
-    sys.stdout.flush()
-    try:
-        saved = os.dup(1)
-    except OSError:  # no real stdout to silence
-        yield
-        return
-    try:
-        with open(os.devnull, "w") as devnull:
-            os.dup2(devnull.fileno(), 1)
-            yield
-    finally:
-        os.dup2(saved, 1)
-        os.close(saved)
+_PROCESS_LOCAL = ("_physics", "_physics_pid", "_sense")
 
 
 class WalkerEnv(gym.Env):
@@ -275,12 +244,8 @@ class WalkerEnv(gym.Env):
             self._pv3_acc = PlanarAccumulator(measure="pv3", k_planar=weights["pv3"], min_samples=self.planar_min_samples)
         self._events = StreamingContactEvents(n_legs=2, min_hold_steps=self.min_hold_steps)
 
-        self._client = None
-        self._client_pid: int | None = None
-        self._body = -1
-        self._ground = -1
-        self._state_id = -1
-        self._mass_kg: float | None = None
+        self._physics = None
+        self._physics_pid: int | None = None
         self._sense: dict[str, Any] | None = None
         self._initial_z = 0.0
         self._potential = 0.0
@@ -303,88 +268,63 @@ class WalkerEnv(gym.Env):
     def mass_kg(self) -> float:
         """Total mass of the robot (starts the simulator if needed)."""
         self._ensure_sim()
-        return self._mass_kg
+        return self._physics.mass_kg
+
+    @property
+    def physics(self):
+        """The engine of this environment (:mod:`~planargait.sim.pybullet_physics` or
+        :mod:`~planargait.sim.mujoco_physics`), started if needed."""
+        self._ensure_sim()
+        return self._physics
 
     @property
     def client(self):
-        """The ``BulletClient`` of this environment (started if needed)."""
-        self._ensure_sim()
-        return self._client
+        """The ``BulletClient`` of this environment (started if needed; PyBullet only)."""
+        return self._pybullet().client
 
     @property
     def body(self) -> int:
         """PyBullet body id of the walker."""
-        self._ensure_sim()
-        return self._body
+        return self._pybullet().body
 
     @property
     def ground(self) -> int:
         """PyBullet body id of the ground."""
-        self._ensure_sim()
-        return self._ground
+        return self._pybullet().ground
 
-    # ------------------------------------------------------------------ simulator
+    def _pybullet(self):
+        if self.config.backend != "pybullet":
+            raise InputError(f"this walker runs on {self.config.backend}; client, body and ground are PyBullet's")
+        return self.physics
+
     def _ensure_sim(self) -> None:
-        if self._client is not None and self._client_pid == os.getpid():
+        if self._physics is not None and self._physics_pid == os.getpid():
             return
-        # A client inherited through fork belongs to the parent: start our own.
-        import pybullet
-        import pybullet_data
-        from pybullet_utils import bullet_client
+        # An engine inherited through fork belongs to the parent: start our own.
+        if self.config.backend == "mujoco":
+            from planargait.sim.mujoco_physics import MujocoPhysics
 
-        with _silenced_stdout_fd():
-            client = bullet_client.BulletClient(connection_mode=pybullet.DIRECT)
-        client.resetSimulation()
-        client.setPhysicsEngineParameter(deterministicOverlappingPairs=1)
-        client.setGravity(0, 0, -self.gravity)
-        client.setDefaultContactERP(self.contact_erp)
-        client.setPhysicsEngineParameter(
-            fixedTimeStep=self.control_dt,
-            numSolverIterations=self.solver_iterations,
-            numSubSteps=self.substeps,
-        )
-        ground = client.loadSDF(os.path.join(pybullet_data.getDataPath(), "plane_stadium.sdf"))[0]
-        client.changeDynamics(ground, -1, lateralFriction=self.ground_friction, restitution=self.ground_restitution)
-        body = robot.load_walker(client, self.joint_ranges_deg)
-        for link in robot.LEFT_LINKS:
-            client.changeVisualShape(body, link, rgbaColor=_LEFT_RGBA)
-        for link in robot.RIGHT_LINKS:
-            client.changeVisualShape(body, link, rgbaColor=_RIGHT_RGBA)
-        client.changeVisualShape(body, robot.TORSO_LINK, rgbaColor=_TORSO_RGBA)
-        self._client = client
-        self._client_pid = os.getpid()
-        self._body = body
-        self._ground = ground
-        self._mass_kg = robot.body_mass_kg(client, body)
-        self._state_id = client.saveState()
-        self._torque_mode = pybullet.TORQUE_CONTROL
-        self._euler = pybullet.getEulerFromQuaternion
-        # Bound once: BulletClient builds a new partial on every attribute access.
-        cid = client._client
-        self._get_joint_states = functools.partial(pybullet.getJointStates, physicsClientId=cid)
-        self._get_link_states = functools.partial(pybullet.getLinkStates, physicsClientId=cid)
-        self._get_link_state = functools.partial(pybullet.getLinkState, physicsClientId=cid)
-        self._get_contact_points = functools.partial(pybullet.getContactPoints, physicsClientId=cid)
-        self._set_motors = functools.partial(pybullet.setJointMotorControlArray, physicsClientId=cid)
-        self._step_simulation = functools.partial(pybullet.stepSimulation, physicsClientId=cid)
+            self._physics = MujocoPhysics(self.config, self.joint_ranges_deg)
+        else:
+            from planargait.sim.pybullet_physics import PybulletPhysics
+
+            self._physics = PybulletPhysics(self.config, self.joint_ranges_deg)
+        self._physics_pid = os.getpid()
 
     def close(self) -> None:
-        """Disconnect the simulator; safe to call more than once."""
-        client, self._client = self._client, None
-        if client is not None and self._client_pid == os.getpid():
-            try:
-                client.disconnect()
-            except Exception:  # pragma: no cover - already gone
-                pass
-        self._client_pid = None
+        """Stop the simulator; safe to call more than once."""
+        physics, self._physics = self._physics, None
+        if physics is not None and self._physics_pid == os.getpid():
+            physics.close()
+        self._physics_pid = None
         self._sense = None
 
     def __getstate__(self) -> dict:
         state = self.__dict__.copy()
         for key in _PROCESS_LOCAL:
             state.pop(key, None)
-        state["_client"] = None
-        state["_client_pid"] = None
+        state["_physics"] = None
+        state["_physics_pid"] = None
         state["_sense"] = None
         return state
 
@@ -396,40 +336,8 @@ class WalkerEnv(gym.Env):
 
     # -------------------------------------------------------------------- sensing
     def _read(self, forward_kinematics: bool) -> dict[str, Any]:
-        """Read the simulator once: joints, links, contacts; everything else follows.
-
-        Four PyBullet calls per step (joint states, the 7 link frames needed, the
-        torso velocity, the foot-ground contacts). The body position of
-        Gymperium (mean x, y of the 16 links' centres of mass) is computed from
-        the frames: the root links sit at the root slide, each segment's centre of
-        mass at the middle of its capsule (tested against the 16-link mean).
-        Link frames are read as PyBullet caches them after a step (as Gymperium
-        reads them), consistent with the contact points of that step.
-        """
-        fk = 1 if forward_kinematics else 0
-        b = self._body
-        states = self._get_joint_states(b, _STATE_JOINTS)
-        links = self._get_link_states(b, _FRAME_LINKS, computeForwardKinematics=fk)
-        torso = self._get_link_state(b, robot.TORSO_LINK, computeLinkVelocity=1, computeForwardKinematics=fk)
-        contacts = self._get_contact_points(b, self._ground)
-
-        q = [s[0] for s in states[3:]]
-        qd = [s[1] for s in states[3:]]
-        root = [s[0] for s in states[:3]]
-        root[1] += robot.TORSO_START_Z_M
-        # Root links 0-2 sit at the pitch hinge, which is the torso link's frame.
-        frames = [(links[1 + 3 * leg][4], links[2 + 3 * leg][4], links[3 + 3 * leg][4], links[3 + 3 * leg][5])
-                  for leg in (0, 1)]
-        foot_contacts: tuple[list, list] = ([], [])
-        left_foot, right_foot = robot.FOOT_LINKS
-        for point in contacts:
-            link = point[3]
-            if link == left_foot:
-                foot_contacts[0].append(point[5])
-            elif link == right_foot:
-                foot_contacts[1].append(point[5])
-        return assemble_sense(q, qd, root, [s[1] for s in states[:3]], torso[0], self._euler(torso[1]), torso[6],
-                              torso[4], frames, foot_contacts, self.foot_contact_tolerance_m)
+        """The engine's sensing record (:func:`~planargait.sim.sensing.assemble_sense`)."""
+        return self._physics.read(forward_kinematics)
 
     def _observe(self, sense: dict[str, Any]) -> tuple[np.ndarray, float, int, bool]:
         """Observation, distance to target, joints at limit, finite state."""
@@ -507,14 +415,13 @@ class WalkerEnv(gym.Env):
             if key not in RESET_OPTIONS:
                 raise unknown_name("reset option", key, RESET_OPTIONS)
         self._ensure_sim()
-        self._client.restoreState(self._state_id)
         if "qpos" in options or "qvel" in options:
             qpos, qvel = self._check_state(options.get("qpos"), options.get("qvel"))
         else:
             noise = self.np_random.uniform(-self.reset_noise_scale, self.reset_noise_scale, 6)
             qpos = np.concatenate([[0.0, robot.TORSO_START_Z_M, 0.0], noise])
             qvel = np.zeros(9)
-        self._apply_state(qpos, qvel)
+        self._physics.place(qpos, qvel, fresh=True)
         self._events.reset()
         if self._planar_acc is not None:
             self._planar_acc.reset()
@@ -542,10 +449,10 @@ class WalkerEnv(gym.Env):
         ``qvel`` their rates (default zero). The walk distance, contact debounce and
         angle buffers carry on from the new state.
         """
-        if self._client is None:
+        if self._physics is None:
             raise InputError("set_state before reset: call reset() first")
         qpos, qvel = self._check_state(qpos, qvel)
-        self._apply_state(qpos, qvel)
+        self._physics.place(qpos, qvel, fresh=False)
         sense = self._read(forward_kinematics=True)
         self._potential = self._observe(sense)[1]
         sense["torques"] = np.zeros(6)
@@ -565,23 +472,6 @@ class WalkerEnv(gym.Env):
             raise InputError("qpos and qvel must be finite")
         return qpos, qvel
 
-    def _apply_state(self, qpos: np.ndarray, qvel: np.ndarray) -> None:
-        """Set the 9 coordinates, with contact caches rebuilt from scratch.
-
-        Lifting the robot clear of the ground and running collision detection
-        drops every contact manifold (and its warm-start impulses), so a reset
-        after any history gives the same trajectory as in a fresh simulator.
-        """
-        c, b = self._client, self._body
-        c.resetJointState(b, robot.ROOT_JOINTS[1], 100.0, 0.0)
-        c.performCollisionDetection()
-        root = qpos[:3] - np.array([0.0, robot.TORSO_START_Z_M, 0.0])
-        values = np.concatenate([root, qpos[3:]])
-        c.resetJointStatesMultiDof(
-            b, _STATE_JOINTS, targetValues=[[v] for v in values.tolist()], targetVelocities=[[v] for v in qvel.tolist()]
-        )
-        c.performCollisionDetection()
-
     def step(self, action):
         a = np.asarray(action, dtype=np.float64)
         if a.shape != (6,):
@@ -589,12 +479,11 @@ class WalkerEnv(gym.Env):
         actions = a.tolist()
         if not math.isfinite(sum(actions)) or not all(map(math.isfinite, actions)):
             raise ValueError(f"action must be finite, got {actions}; the simulation was not stepped")
-        if self._client is None or self._sense is None:
+        if self._physics is None or self._sense is None:
             raise gym.error.ResetNeeded("call reset() before step()")
         actions = [1.0 if x > 1.0 else (-1.0 if x < -1.0 else x) for x in actions]
         torque_list = [limit * x for limit, x in zip(self._torque_limit_list, actions)]
-        self._set_motors(self._body, robot.JOINT_LINKS, self._torque_mode, forces=torque_list)
-        self._step_simulation()
+        self._physics.step(torque_list)
         torques = np.array(torque_list)
 
         sense = self._read(forward_kinematics=False)
@@ -711,34 +600,11 @@ class WalkerEnv(gym.Env):
         if self.render_mode is None:
             gym.logger.warn("render() called without a render_mode; create the env with render_mode='rgb_array'")
             return None
-        import pybullet
-
         self._ensure_sim()
-        c = self._client
-        if self._sense is not None:
-            x = self._sense["torso_xyz"][0]
-            if not math.isfinite(x):
-                x = 0.0
-        else:
+        x = self._sense["torso_xyz"][0] if self._sense is not None else 0.0
+        if not math.isfinite(x):
             x = 0.0
-        view = c.computeViewMatrix(
-            cameraEyePosition=(x, -self.camera_distance, 1.1),
-            cameraTargetPosition=(x, 0.0, 0.75),
-            cameraUpVector=(0.0, 0.0, 1.0),
-        )
-        projection = c.computeProjectionMatrixFOV(fov=50.0, aspect=self.width / self.height, nearVal=0.05, farVal=60.0)
-        _, _, pixels, _, _ = c.getCameraImage(
-            self.width,
-            self.height,
-            viewMatrix=view,
-            projectionMatrix=projection,
-            renderer=pybullet.ER_TINY_RENDERER,
-            lightDirection=(0.4, -1.0, 1.5),
-            shadow=0,
-        )
-        image = np.asarray(pixels, dtype=np.uint8).reshape(self.height, self.width, 4)
-        return np.ascontiguousarray(image[:, :, :3])
-
+        return self._physics.render(x, self.width, self.height, self.camera_distance)
 
 WalkerEnv.__doc__ = WalkerEnv.__doc__.replace("{reward_table}", textwrap.indent(term_table(), "    "))
 
