@@ -41,6 +41,8 @@ def test_report_sections_values_and_images(inputs, tmp_path):
     images = re.findall(r"src='data:image/png;base64,([^']+)'", page)
     assert len(images) == len(list((run / "evaluation" / "figures").glob("*.png"))) + len(list(human.glob("*.png")))
     assert "knee peak, left (deg)" in page and "thigh waveform r, right" in page
+    engine_row = page[page.index("physics engine"):].split("</tr>")[0]
+    assert "pybullet" in engine_row and "motion capture" in engine_row
     assert all(base64.b64decode(i)[:4] == b"\x89PNG" for i in images)
     markdown = (tmp_path / "report" / "report.md").read_text()
     assert "## Comparison" in markdown and "figures/" in markdown

@@ -190,6 +190,8 @@ KINEMATIC_METRICS: list[Metric] = [
 ]
 
 METRICS: list[Metric] = [
+    ("physics engine", lambda g: g.get("engine") or ("motion capture" if g.get("kind") == "markers" else None),
+     0, None, 0.0),
     ("heel-strike ratio, left", _leg("heel_strike_ratio", "left"), 2, "high", 0.1),
     ("heel-strike ratio, right", _leg("heel_strike_ratio", "right"), 2, "high", 0.1),
     ("toe-off ratio, left", _leg("toe_off_ratio", "left"), 2, "high", 0.1),
@@ -259,6 +261,8 @@ def _winner(values: list, better, threshold: float) -> int | None:
 def _num(value, digits: int) -> str:
     if value is None:
         return "n/a"
+    if isinstance(value, str):
+        return value
     if isinstance(value, bool):
         return str(value).lower()
     return f"{value:.{digits}f}"
