@@ -153,7 +153,7 @@ def test_the_value_net_reaches_a_return_of_100_within_a_few_hundred_updates():
     obs = np.random.default_rng(0).normal(size=(1, 22)).astype(np.float32)
 
     def update(episode_return: float) -> None:
-        learner.update([Episode(obs=obs, actions=np.zeros((1, 6), np.float32), rewards=np.array([episode_return]),
+        learner.update([Episode(obs=obs, raw_obs=obs, actions=np.zeros((1, 6), np.float32), rewards=np.array([episode_return]),
                                 terminated=True)])
 
     for _ in range(20):

@@ -179,7 +179,7 @@ def test_reinforce_load_policy_round_trip_gives_the_learners_actions(tmp_path):
     learner = Reinforce(22, 6, TrainConfig().reinforce, 0)
     learner.load_state_dict(state["learner"])
     obs = np.random.default_rng(1).normal(size=(4, 22))
-    expected = np.clip(learner.mean_action(obs.astype(np.float32)), -1, 1)
+    expected = np.clip(learner.mean_action(learner.normalize(obs)), -1, 1)  # act() takes raw observations
     for source in (result.run.path, result.run.policy_path, result.run.checkpoints()[-1]):
         np.testing.assert_allclose(load_policy(source).act(obs), expected, atol=1e-6)
 

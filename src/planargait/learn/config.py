@@ -52,7 +52,7 @@ class ReinforceConfig:
     policy_hidden: list = _f([220, 114, 60], "hidden layer sizes of the policy MLP (paper: 220-114-60)")
     value_hidden: list = _f([220, 33, 5], "hidden layer sizes of the value MLP (paper: 220-33-5)")
     activation: str = _f("tanh", "hidden activation: tanh, relu or elu (open in the paper)")
-    log_std_min: float = _f(-2.5, "lower bound of the state-dependent log standard deviation (open; -5 before 0.3)")
+    log_std_min: float = _f(-1.6, "lower bound of the state-dependent log standard deviation (open; -5 before 0.3)")
     log_std_max: float = _f(0.0, "upper bound of the state-dependent log standard deviation (open; 0.5 before 0.3)")
     log_std_init: float = _f(-0.5, "initial log standard deviation")
     log_std_bound: str = _f("tanh", "how log std is kept in [min, max]: tanh (a smooth rescale, gradient everywhere) "
@@ -62,20 +62,20 @@ class ReinforceConfig:
     value_norm: bool = _f(True, "standardise the value targets with a running mean and sd of the returns, "
                                 "preserving the value net's outputs when they move (PopArt); off before 0.3")
     value_norm_rate: float = _f(0.01, "weight of each update's returns in the running mean and sd (value_norm)")
-    value_steps: int = _f(5, "Adam steps of the value net per update, on the same episodes (1 before 0.3)")
+    value_steps: int = _f(10, "Adam steps of the value net per update, on the same episodes (1 before 0.3)")
     bootstrap_truncation: bool = _f(True, "a time-out is not a fall: G at truncation is V(S_T), not 0 "
                                           "(off before 0.3)")
     loss_reduction: str = _f("sum", "per-episode loss: sum over steps (the paper) or mean")
-    normalize_advantages: bool = _f(False, "scale G_t - V(S_t) by its sd within each update (open; off)")
-    advantage_centering: bool = _f(True, "with normalize_advantages, also subtract the update's mean advantage; "
-                                         "false keeps its sign, which one episode per update needs")
-    max_grad_norm: float = _f(0.0, "clip gradient norms to this value; 0 = no clipping (open; off)")
-    normalize_obs: bool = _f(False, "running mean/std observation normalisation (open; off)")
+    normalize_advantages: bool = _f(True, "scale G_t - V(S_t) by its sd within each update (open; off before 0.3)")
+    advantage_centering: bool = _f(False, "with normalize_advantages, also subtract the update's mean advantage; "
+                                          "false keeps its sign, which one episode per update needs")
+    max_grad_norm: float = _f(0.5, "clip gradient norms to this value; 0 = no clipping (open; off before 0.3)")
+    normalize_obs: bool = _f(True, "running mean/std observation normalisation (open; off before 0.3)")
 
 
 LEGACY_REINFORCE: dict[str, Any] = {
     "gamma": 0.99, "log_std_min": -5.0, "log_std_max": 0.5, "log_std_bound": "clamp", "mean_squash": "none",
-    "value_norm": False, "value_steps": 1, "bootstrap_truncation": False,
+    "value_norm": False, "value_steps": 1, "bootstrap_truncation": False, "advantage_centering": True,
 }
 """The REINFORCE settings of planargait < 0.3 (fields added in 0.3 were absent from its files)."""
 
