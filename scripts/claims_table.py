@@ -1,0 +1,42 @@
+"""The verdict table of the paper's claims (issue 17) from committed records.
+
+Usage: .venv/bin/python scripts/claims_table.py [--algo ppo] RECORD [RECORD ...]
+(RECORD: a folder under results/records/ or a path; its condition is the preset of its
+config.toml; records of another algorithm are left out)
+
+Prints Markdown: per claim the conditions, the measure, the seeds, the effect with its
+95 % bootstrap interval, the Mann-Whitney p and the verdict (planargait.evaluate.claims).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from collections import defaultdict
+from pathlib import Path
+
+from planargait.evaluate.claims import claims_table, markdown
+from planargait.learn.config import load_config_file
+
+RECORDS = Path(__file__).resolve().parent.parent / "results" / "records"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--algo", default="ppo")
+    parser.add_argument("records", nargs="+")
+    args = parser.parse_args()
+    groups: dict[str, list[dict]] = defaultdict(list)
+    for name in args.records:
+        folder = Path(name) if Path(name).is_dir() else RECORDS / name
+        config = load_config_file(folder / "config.toml")
+        if config.algo != args.algo:
+            continue
+        groups[config.preset].append(json.loads((folder / "evaluation" / "gait.json").read_text()))
+    print(markdown(claims_table(groups)))
+    print()
+    print("seeds per condition: " + ", ".join(f"{k} {len(v)}" for k, v in sorted(groups.items())))
+
+
+if __name__ == "__main__":
+    main()
