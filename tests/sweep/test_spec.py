@@ -31,6 +31,25 @@ def test_shipped_sweeps_parse_at_both_scales():
     assert {t.config.preset for t in ablation.trials} == {"proposed", "planar_deg", "heel_bonus", "pv3", "comparative"}
 
 
+def test_conditions_change_one_thing_each_and_cross_the_grid():
+    spec = parse_sweep({
+        "base": {"algo": "reinforce", "episodes": 3},
+        "grid": {"seed": [0, 1]},
+        "conditions": {"walks": {}, "no_bootstrap": {"reinforce.bootstrap_truncation": False},
+                       "gamma": {"reinforce": {"gamma": 0.99}}},
+    })
+    assert spec.swept == ["condition", "seed"] and len(spec.trials) == 6
+    by_id = {t.trial_id: t.config for t in spec.trials}
+    assert by_id["condition=walks,seed=1"].reinforce.bootstrap_truncation is True
+    assert by_id["condition=no_bootstrap,seed=0"].reinforce.bootstrap_truncation is False
+    assert by_id["condition=gamma,seed=0"].reinforce.gamma == 0.99
+    assert by_id["condition=no_bootstrap,seed=0"].reinforce.gamma == by_id["condition=walks,seed=0"].reinforce.gamma
+    ablation = load_sweep("sweeps/reinforce_ablation.toml")
+    assert len(ablation.trials) == 18 and ablation.eval_seed == 1000
+    old = next(t.config.reinforce for t in ablation.trials if t.params["condition"] == "old_settings")
+    assert (old.value_steps, old.log_std_bound, old.mean_squash, old.gamma, old.normalize_obs) == (1, "clamp", "none", 0.99, False)
+
+
 @pytest.mark.parametrize(
     "data, message",
     [
@@ -47,6 +66,9 @@ def test_shipped_sweeps_parse_at_both_scales():
         ({"random": {"samples": 2, "reinforce.gamma": {"normal": [0, 1]}}}, "unknown distribution"),
         ({"random": {"samples": 2, "reinforce.gamma": {"uniform": [1, 0]}}}, "low < high"),
         ({"grid": {"seed": [1, 1]}}, "same settings"),
+        ({"conditions": {"a": 3}}, "conditions.a must be a table"),
+        ({"conditions": {"a b": {}}}, "condition name 'a b'"),
+        ({"conditions": {"a": {"reinforce.gama": 1.0}}}, "unknown config key"),
     ],
 )
 def test_bad_sweep_files_name_the_field(data, message):

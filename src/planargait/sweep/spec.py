@@ -9,6 +9,9 @@
     [grid]                      # every combination; dotted keys reach nested settings
     preset = ["proposed", "comparative"]
     seed = [0, 1, 2, 3, 4]
+    [conditions]                # optional: named sets of settings, each crossed with the grid
+    default = {}                # (an ablation that changes one thing at a time)
+    no_bootstrap = { "reinforce.bootstrap_truncation" = false }
     [random]                    # optional: `samples` draws, crossed with the grid
     samples = 4
     seed = 0
@@ -35,7 +38,7 @@ import numpy as np
 from planargait.errors import InputError, unknown_name
 from planargait.learn.config import TrainConfig, apply_overrides, config_from_dict, read_toml_file
 
-TOP_KEYS = ("name", "base", "grid", "random", "evaluate", "smoke")
+TOP_KEYS = ("name", "base", "grid", "conditions", "random", "evaluate", "smoke")
 DISTRIBUTIONS = ("uniform", "loguniform", "choice", "randint")
 
 
@@ -91,14 +94,18 @@ def parse_sweep(data: dict[str, Any], source: str = "sweep", smoke: bool = False
         if not values:
             raise InputError(f"{source}: grid.{key} is empty; give at least one value")
     samples = _random_samples(random_table, source)
-    swept = list(grid) + ([k for k in samples[0]] if samples else [])
+    conditions = _conditions(_table(data, "conditions", source), source)
+    swept = (["condition"] if conditions else []) + list(grid) + ([k for k in samples[0]] if samples else [])
     trials = []
     combos = list(itertools.product(*grid.values())) if grid else [()]
-    for combo in combos:
-        for sample in samples or [{}]:
-            params = dict(zip(grid, combo)) | sample
-            config = _trial_config(base_config, params, source)
-            trials.append(Trial(trial_id=_trial_id(params), params=params, config=config))
+    for condition, settings in (conditions or {"": {}}).items():
+        condition_config = _trial_config(base_config, settings, f"{source} [conditions] {condition}")
+        for combo in combos:
+            for sample in samples or [{}]:
+                params = ({"condition": condition} if conditions else {}) | dict(zip(grid, combo)) | sample
+                config = _trial_config(condition_config, {k: v for k, v in params.items() if k != "condition"},
+                                       source)
+                trials.append(Trial(trial_id=_trial_id(params), params=params, config=config))
     ids = [t.trial_id for t in trials]
     if len(set(ids)) != len(ids):
         raise InputError(f"{source}: two trials have the same settings; remove duplicate grid values")
@@ -106,6 +113,27 @@ def parse_sweep(data: dict[str, Any], source: str = "sweep", smoke: bool = False
     if not isinstance(name, str) or not name:
         raise InputError(f"{source}: name must be a non-empty string")
     return SweepSpec(name=name, trials=trials, swept=swept, eval_episodes=episodes, eval_seed=seed, source=source)
+
+
+def _conditions(table: dict[str, Any], source: str) -> dict[str, dict[str, Any]]:
+    """``name -> {dotted key: value}`` of the [conditions] table (checked: names and settings)."""
+    for name, settings in table.items():
+        if not isinstance(settings, dict):
+            raise InputError(f"{source}: conditions.{name} must be a table of settings, e.g. "
+                             "{ \"reinforce.gamma\" = 0.99 }, got " + repr(settings))
+        if not name.replace("_", "").replace("-", "").isalnum():
+            raise InputError(f"{source}: condition name {name!r} must be letters, digits, - and _")
+    return {name: _flatten(settings) for name, settings in table.items()}
+
+
+def _flatten(table: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    flat: dict[str, Any] = {}
+    for key, value in table.items():
+        if isinstance(value, dict):
+            flat.update(_flatten(value, f"{prefix}{key}."))
+        else:
+            flat[f"{prefix}{key}"] = value
+    return flat
 
 
 def _table(data: dict[str, Any], key: str, source: str) -> dict[str, Any]:
