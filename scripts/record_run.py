@@ -15,27 +15,11 @@ An existing RUN/evaluation-SEED-EPISODES (RUN/evaluation-BACKEND-SEED-EPISODES w
 from __future__ import annotations
 
 import argparse
-import csv
-import io
-import json
-import shutil
 from pathlib import Path
 
-from planargait.atomic import atomic_write_text
+from planargait.evaluate.records import write_record
 
 RECORDS = Path(__file__).resolve().parent.parent / "results" / "records"
-MAX_ROWS = 2000
-
-
-def thin_metrics(text: str, max_rows: int = MAX_ROWS) -> str:
-    rows = list(csv.reader(io.StringIO(text)))
-    header, body = rows[0], [r for r in rows[1:] if r]
-    if len(body) > max_rows:
-        step = (len(body) - 1) / (max_rows - 1)
-        body = [body[round(i * step)] for i in range(max_rows)]
-    buffer = io.StringIO()
-    csv.writer(buffer, lineterminator="\n").writerows([header, *body])
-    return buffer.getvalue()
 
 
 def main() -> None:
@@ -58,23 +42,11 @@ def main() -> None:
 
             evaluate(args.run, out=evaluation, episodes=args.episodes, seed=args.seed, figures=False,
                      backend=args.backend)
-    target.mkdir(parents=True, exist_ok=True)
-    shutil.copyfile(args.run / "config.toml", target / "config.toml")
-    metrics = (args.run / "metrics.csv").read_text()
-    atomic_write_text(target / "metrics.csv", thin_metrics(metrics))
-    rows = list(csv.DictReader(io.StringIO(metrics)))
-    steps, wall = float(rows[-1]["env_steps"]), float(rows[-1]["wall_time_s"])
-    first_steps, first_wall = float(rows[0]["env_steps"]), float(rows[0]["wall_time_s"])
-    atomic_write_text(target / "pipeline.json", json.dumps({
-        "env_steps": steps, "wall_time_s": wall,
-        "steps_per_s": (steps - first_steps) / max(wall - first_wall, 1e-9)}, indent=2) + "\n")
+    write_record(args.run, target, evaluation)
     if evaluation is None:
         print(f"recorded {args.run} as {target} (training only)")
-        return
-    (target / "evaluation").mkdir(exist_ok=True)
-    for name in ("episodes.csv", "gait.json"):
-        shutil.copyfile(evaluation / name, target / "evaluation" / name)
-    print(f"recorded {args.run} as {target} (evaluated on seeds {args.seed}-{args.seed + args.episodes - 1})")
+    else:
+        print(f"recorded {args.run} as {target} (evaluated on seeds {args.seed}-{args.seed + args.episodes - 1})")
 
 
 if __name__ == "__main__":

@@ -255,6 +255,7 @@ def sweep(
     resume: Annotated[bool, typer.Option("--resume", help="Continue a killed sweep: keep finished trials, rerun the rest.")] = False,
     smoke: Annotated[bool, typer.Option("--smoke", help="The sweep file's [smoke] scale: the whole sweep in minutes.")] = False,
     cpus_per_trial: Annotated[float, typer.Option(help="CPUs reserved per trial.")] = 1.0,
+    records: Annotated[Path, typer.Option("--records", help="Where trials write their records (sweep files with [records]); a trial recorded there is skipped.")] = Path("results/records"),
 ) -> None:
     """Run a sweep (seeds x reward variants x learners) on Ray Tune: train, evaluate, record each trial.
 
@@ -273,9 +274,12 @@ def sweep(
     spec = load_sweep(sweep_file, smoke=smoke)
     target = out or Path("sweeps_out") / (spec.name + ("-smoke" if smoke else ""))
     console.print(f"sweep {spec.name}: {len(spec.trials)} trials over {', '.join(spec.swept) or 'nothing'}")
-    result = run_sweep(spec, target, address=address, cpus=cpus, resume=resume, cpus_per_trial=cpus_per_trial)
+    result = run_sweep(spec, target, address=address, cpus=cpus, resume=resume, cpus_per_trial=cpus_per_trial,
+                       records=records)
     failed = result.failed
-    console.print(f"{len(result.rows) - len(failed)} trials finished, {len(failed)} failed; results in {result.out}")
+    recorded = sum(1 for row in result.rows if row.get("status") == "recorded")
+    console.print(f"{len(result.rows) - len(failed)} trials finished ({recorded} already recorded, not run again), "
+                  f"{len(failed)} failed; results in {result.out}")
     for row in failed:
         console.print(f"[red]failed[/red] {row['trial_id']}: {row.get('error', '')}")
 

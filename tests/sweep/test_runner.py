@@ -48,6 +48,28 @@ def test_smoke_sweep_with_a_failing_trial(tmp_path):
         run_sweep(spec, tmp_path / "sweep", cpus=2)
 
 
+def test_trials_write_their_records_and_a_recorded_trial_is_not_run_again(tmp_path):
+    data = {**SMOKE, "grid": {"preset": ["proposed"], "seed": [0, 1]}, "records": {"prefix": "smoke"}}
+    spec = parse_sweep(data)
+    records = tmp_path / "records"
+    run_sweep(spec, tmp_path / "first", cpus=2, records=records)
+    names = sorted(p.name for p in records.iterdir())
+    assert names == ["smoke-preset-proposed-seed-0", "smoke-preset-proposed-seed-1"]
+    for name in names:
+        assert {p.name for p in (records / name).iterdir()} == {"config.toml", "metrics.csv", "pipeline.json",
+                                                                "evaluation"}
+        assert (records / name / "evaluation" / "gait.json").is_file()
+    # A new sweep (another machine: no trial folders) with one record missing runs only that trial.
+    import shutil
+
+    shutil.rmtree(records / names[1])
+    result = run_sweep(spec, tmp_path / "second", cpus=2, records=records)
+    status = {row["trial_id"]: row["status"] for row in result.rows}
+    assert status == {"preset=proposed,seed=0": "recorded", "preset=proposed,seed=1": "ok"}
+    assert not (tmp_path / "second" / "trials" / "preset=proposed,seed=0").exists()
+    assert (records / names[1] / "evaluation" / "gait.json").is_file()
+
+
 def test_killed_sweep_resumes_only_unfinished_trials(tmp_path):
     sweep_file = tmp_path / "s.toml"
     sweep_file.write_text(

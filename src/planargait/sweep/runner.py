@@ -24,6 +24,7 @@ from typing import Any
 from urllib.parse import urlparse
 
 from planargait.errors import InputError, PlanarGaitError
+from planargait.evaluate.records import is_recorded, record_name
 from planargait.learn.runs import RunDir
 from planargait.sweep.results import flatten_gait, write_results
 from planargait.sweep.spec import SweepSpec
@@ -83,6 +84,10 @@ def run_trial(tune_config: dict[str, Any]) -> dict[str, Any]:
         result = train(config, out=run_dir)
     evaluation = evaluate(run_dir, out=run_dir / "evaluation", episodes=trial["episodes"], seed=trial["eval_seed"],
                           figures=False)
+    if trial.get("record"):
+        from planargait.evaluate.records import write_record
+
+        write_record(run_dir, Path(trial["record"]), run_dir / "evaluation")
     metrics = flatten_gait(evaluation.summary)
     metrics.update(status="ok", trial_id=trial["id"], run_dir=str(run_dir), error="",
                    train_env_steps=result.counters["env_steps"])
@@ -124,21 +129,34 @@ def _check_reachable(address: str, timeout_s: float = 5.0) -> None:
 
 
 def run_sweep(spec: SweepSpec, out: str | Path, address: str | None = None, cpus: int | None = None,
-              resume: bool = False, cpus_per_trial: float = 1.0, fail_trials: set[str] | None = None) -> SweepResult:
-    """Run every trial of ``spec`` on Ray Tune; results land in ``out`` as they finish."""
+              resume: bool = False, cpus_per_trial: float = 1.0, fail_trials: set[str] | None = None,
+              records: str | Path | None = None) -> SweepResult:
+    """Run every trial of ``spec`` on Ray Tune; results land in ``out`` as they finish.
+
+    With a ``[records]`` prefix in the sweep file and a ``records`` folder, every trial
+    writes its record there when it finishes, and a trial whose record is already
+    there (committed by an earlier sweep, on any machine) is not run again."""
     ray, tune = require_ray()
     out = Path(out).resolve()
     if resume and not (out / SPEC_FILE).is_file():
         raise InputError(f"--resume {out}: no sweep was started there; run it without --resume first")
     if not resume and ((out / SPEC_FILE).exists() or (out / TUNE_NAME).exists()):
         raise InputError(f"{out} already holds a sweep; continue it with --resume or pick another --out")
+    record_root = Path(records).resolve() if records is not None and spec.records_prefix else None
     trials = [
         {"id": t.trial_id, "config": t.config.to_dict(), "run_dir": str(out / "trials" / t.trial_id),
          "episodes": spec.eval_episodes, "eval_seed": spec.eval_seed,
-         "fail": bool(fail_trials and t.trial_id in fail_trials), "params": t.params}
+         "fail": bool(fail_trials and t.trial_id in fail_trials), "params": t.params,
+         "record": str(record_root / record_name(spec.records_prefix, t.trial_id)) if record_root else ""}
         for t in spec.trials
     ]
     rows: dict[str, dict[str, Any]] = _stored_rows(out, spec, trials) if resume else {}
+    for trial in trials:
+        if trial["id"] not in rows and trial["record"] and is_recorded(Path(trial["record"])):
+            summary = json.loads((Path(trial["record"]) / "evaluation" / "gait.json").read_text())
+            metrics = flatten_gait(summary)
+            metrics.update(status="recorded", trial_id=trial["id"], run_dir=trial["record"], error="")
+            _record(rows, spec, trial, metrics, None)
     pending = [t for t in trials if t["id"] not in rows]
     for trial in pending:  # a run folder of planargait < 0.2 is refused here, not deleted or unpickled
         run = RunDir(trial["run_dir"])
@@ -209,14 +227,13 @@ def _save_spec(out: Path, spec: SweepSpec) -> None:
 
 def _record(rows: dict, spec: SweepSpec, trial: dict[str, Any], metrics: dict[str, Any] | None, error) -> None:
     row: dict[str, Any] = {}
-    if error is None and metrics and metrics.get("status") == "ok":
+    if error is None and metrics and metrics.get("status") in ("ok", "recorded"):
         row.update({k: v for k, v in metrics.items() if k not in ("config",)})
-        row["status"] = "ok"
     else:
         row["status"] = "failed"
         row["error"] = _error_line(error)
     # Tune adds its own trial_id to the metrics; ours names the settings.
-    row.update(trial.get("params", {}), trial_id=trial["id"], run_dir=trial["run_dir"])
+    row.update(trial.get("params", {}), trial_id=trial["id"], run_dir=row.get("run_dir") or trial["run_dir"])
     rows[trial["id"]] = row
 
 

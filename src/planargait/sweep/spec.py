@@ -19,6 +19,8 @@
     [evaluate]                  # after training, every trial is evaluated
     episodes = 5
     seed = 0
+    [records]                   # optional: every finished trial writes its record, named
+    prefix = "paper"            # prefix-<trial id>, into --records; a recorded trial is skipped
     [smoke]                     # --smoke: these settings on top, for a run in minutes
     steps = 2048
     grid = { seed = [0, 1] }
@@ -38,7 +40,7 @@ import numpy as np
 from planargait.errors import InputError, unknown_name
 from planargait.learn.config import TrainConfig, apply_overrides, config_from_dict, read_toml_file
 
-TOP_KEYS = ("name", "base", "grid", "conditions", "random", "evaluate", "smoke")
+TOP_KEYS = ("name", "base", "grid", "conditions", "random", "evaluate", "records", "smoke")
 DISTRIBUTIONS = ("uniform", "loguniform", "choice", "randint")
 
 
@@ -59,6 +61,7 @@ class SweepSpec:
     eval_episodes: int = 5
     eval_seed: int = 0
     source: str = ""
+    records_prefix: str | None = None
     notes: list[str] = field(default_factory=list)
 
 
@@ -112,7 +115,15 @@ def parse_sweep(data: dict[str, Any], source: str = "sweep", smoke: bool = False
     name = data.get("name", Path(source).stem)
     if not isinstance(name, str) or not name:
         raise InputError(f"{source}: name must be a non-empty string")
-    return SweepSpec(name=name, trials=trials, swept=swept, eval_episodes=episodes, eval_seed=seed, source=source)
+    records = _table(data, "records", source)
+    for key in records:
+        if key != "prefix":
+            raise unknown_name(f"[records] key in {source}:", key, ("prefix",))
+    prefix = records.get("prefix")
+    if prefix is not None and (not isinstance(prefix, str) or not prefix.strip()):
+        raise InputError(f"{source}: records.prefix must be a non-empty string, got {prefix!r}")
+    return SweepSpec(name=name, trials=trials, swept=swept, eval_episodes=episodes, eval_seed=seed, source=source,
+                     records_prefix=prefix)
 
 
 def _conditions(table: dict[str, Any], source: str) -> dict[str, dict[str, Any]]:

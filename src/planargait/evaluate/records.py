@@ -1,0 +1,64 @@
+"""Experiment records: the compact data behind every published number, without checkpoints.
+
+A record ``results/records/<name>/`` holds ``config.toml`` (the full TrainConfig),
+``metrics.csv`` thinned to at most 2,000 rows (evenly, keeping the first and last),
+``pipeline.json`` (env steps, wall time and steps/s of the training) and, when the
+run was evaluated, ``evaluation/episodes.csv`` and ``evaluation/gait.json``.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import re
+import shutil
+from pathlib import Path
+
+from planargait.atomic import atomic_write_text
+
+MAX_ROWS = 2000
+
+
+def thin_metrics(text: str, max_rows: int = MAX_ROWS) -> str:
+    rows = list(csv.reader(io.StringIO(text)))
+    header, body = rows[0], [r for r in rows[1:] if r]
+    if len(body) > max_rows:
+        step = (len(body) - 1) / (max_rows - 1)
+        body = [body[round(i * step)] for i in range(max_rows)]
+    buffer = io.StringIO()
+    csv.writer(buffer, lineterminator="\n").writerows([header, *body])
+    return buffer.getvalue()
+
+
+def record_name(prefix: str, trial_id: str) -> str:
+    """A record folder name for a sweep trial: ``prefix-condition-walks-seed-0``."""
+    return re.sub(r"[^A-Za-z0-9.-]+", "-", f"{prefix}-{trial_id}").strip("-")
+
+
+def is_recorded(target: Path) -> bool:
+    return (target / "evaluation" / "gait.json").is_file() and (target / "config.toml").is_file()
+
+
+def write_record(run: Path, target: Path, evaluation: Path | None) -> Path:
+    """Copy the record of ``run`` (and of its ``evaluation`` folder, if any) into ``target``.
+
+    The evaluation's files are written last, so a record with ``evaluation/gait.json``
+    is complete (what :func:`is_recorded` checks)."""
+    target.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(run / "config.toml", target / "config.toml")
+    metrics = (run / "metrics.csv").read_text()
+    atomic_write_text(target / "metrics.csv", thin_metrics(metrics))
+    rows = list(csv.DictReader(io.StringIO(metrics)))
+    if rows:
+        steps, wall = float(rows[-1]["env_steps"]), float(rows[-1]["wall_time_s"])
+        first_steps, first_wall = float(rows[0]["env_steps"]), float(rows[0]["wall_time_s"])
+        atomic_write_text(target / "pipeline.json", json.dumps({
+            "env_steps": steps, "wall_time_s": wall,
+            "steps_per_s": (steps - first_steps) / max(wall - first_wall, 1e-9)}, indent=2) + "\n")
+    if evaluation is not None:
+        (target / "evaluation").mkdir(exist_ok=True)
+        for name in ("episodes.csv", "gait.json"):
+            text = (evaluation / name).read_text()
+            atomic_write_text(target / "evaluation" / name, text)
+    return target
