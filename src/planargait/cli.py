@@ -125,6 +125,10 @@ _SHORT_LABELS = {
     "Human, hard surface (paper Table 1)": "Table 1 hard", "Human, soft surface (paper Table 1)": "Table 1 soft",
     "Human, bundled trial walk1 (whole trial)": "walk1 whole", "Human, bundled trial walk2 (whole trial)": "walk2 whole",
     "PV1 asymmetry, left − right (points)": "ΔPV1 left − right",
+    "torso pitch mean (deg, + forward)": "torso pitch (deg)",
+    **{f"thigh waveform RMS, {leg} (deg)": f"thigh RMS {leg[0].upper()} (deg)" for leg in ("left", "right")},
+    **{f"thigh waveform r, {leg}": f"thigh r {leg[0].upper()}" for leg in ("left", "right")},
+    **{f"knee peak, {leg} (deg)": f"knee peak {leg[0].upper()} (deg)" for leg in ("left", "right")},
 }
 
 
@@ -147,7 +151,7 @@ def print_comparison(folders: list[Path]) -> None:
     for view in views:
         gait.add_column(view.label, justify="right")
     keep = ("heel-strike ratio", "toe-off ratio", "flat-foot ratio", "PV1 asymmetry", "speed", "duty factor",
-            "falls", "cadence", "cost of transport")
+            "falls", "cadence", "cost of transport", "thigh waveform", "knee peak", "torso pitch mean")
     for label, cells, better in metric_rows(views):
         if label.startswith(keep):
             gait.add_row(_SHORT_LABELS.get(label, label), *[f"[bold green]{c}[/bold green]" if better == i else c for i, c in enumerate(cells)])
