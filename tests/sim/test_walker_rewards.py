@@ -338,3 +338,33 @@ def test_the_reward_tables_are_generated_from_the_registry():
     assert set(DEFAULT_WEIGHTS) == set(TERM_NAMES)
     for terms, _ in PRESET_TERMS.values():
         assert set(terms) <= set(TERM_NAMES)
+
+
+def test_plane_normal_pays_per_complete_cycle_the_angle_from_the_human_normal(make_walker):
+    from planargait.gait.kinematics import angle_between_normals_deg
+    from planargait.gait.pca import pca
+    from planargait.gait.reference import human_kinematic_reference
+
+    from planargait.learn import load_policy
+
+    env = make_walker(reward="proposed", reward_weights={"plane_normal": 3.0})
+    policy = load_policy("humanlike-ppo")  # a walker: complete cycles on both legs
+    obs, info = env.reset(seed=2)
+    infos = [info]
+    for _ in range(300):
+        obs, _, terminated, _, info = env.step(policy.act(obs))
+        infos.append(info)
+        if terminated:
+            break
+    paid = [(info, s) for info in infos[1:] for s in info["cycle_scores"] if s[0] == "plane_normal"]
+    assert len(paid) >= 4, "the walker closed too few cycles"
+    human = human_kinematic_reference().u3
+    for info, (_, leg, score) in paid:
+        assert score.reward == pytest.approx(-3.0 * score.u3_angle_deg / 90.0)
+        assert 0.0 <= score.u3_angle_deg <= 90.0
+    assert sum(info["reward_plane_normal"] for info in infos[1:]) == pytest.approx(sum(s.reward for _, (_, _, s) in paid))
+    # The measure itself: a loop on the human plane is 0 deg away from it.
+    rng = np.random.default_rng(0)
+    basis = np.linalg.svd(np.eye(3) - np.outer(human, human))[0][:, :2]
+    loop = rng.normal(size=(200, 2)) @ basis.T * 20.0
+    assert angle_between_normals_deg(pca(loop).u3, human) == pytest.approx(0.0, abs=1e-6)

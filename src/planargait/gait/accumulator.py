@@ -12,11 +12,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from planargait.errors import unknown_name
+from planargait.gait.kinematics import angle_between_normals_deg
 from planargait.gait.pca import pca
 from planargait.gait.plane import check_angle_unit, eps_in_unit, fit_plane, planar_reward
 from planargait.errors import DegenerateDataError
 
-MEASURES = ("eps", "pv3")
+MEASURES = ("eps", "pv3", "u3")
 
 
 @dataclass(frozen=True)
@@ -31,6 +32,7 @@ class CycleScore:
     n: int
     eps: float = float("nan")
     pv3: float = float("nan")
+    u3_angle_deg: float = float("nan")
 
 
 class PlanarAccumulator:
@@ -39,7 +41,10 @@ class PlanarAccumulator:
     Args:
         n_legs: number of legs (2 for the walker).
         measure: ``"eps"`` (the paper: least-squares plane by LU, r_planar of the
-            residual) or ``"pv3"`` (ablation: ``k_planar * (1 - PV3 / 100)``).
+            residual), ``"pv3"`` (ablation: ``k_planar * (1 - PV3 / 100)``) or
+            ``"u3"`` (the plane's orientation: ``-k_planar * angle(u3, reference_u3) / 90``,
+            the angle in degrees between the cycle's plane normal and the reference's).
+        reference_u3: the plane normal that ``"u3"`` asks for (the human one).
         unit: unit of eps for r_planar, ``"rad"`` (default, the simulator's) or
             ``"deg"``. Angles are always appended in degrees.
         k_planar: reward weight (paper: 3.0).
@@ -56,10 +61,14 @@ class PlanarAccumulator:
         k_planar: float = 3.0,
         min_samples: int = 10,
         capacity: int = 1024,
+        reference_u3: np.ndarray | None = None,
     ) -> None:
         if measure not in MEASURES:
             raise unknown_name("planar measure", measure, MEASURES)
         self.measure = measure
+        if measure == "u3" and reference_u3 is None:
+            raise ValueError("measure u3 needs reference_u3")
+        self.reference_u3 = None if reference_u3 is None else np.asarray(reference_u3, dtype=float)
         self.unit = check_angle_unit(unit)
         self.k_planar = float(k_planar)
         self.min_samples = max(int(min_samples), 3)
@@ -115,9 +124,13 @@ class PlanarAccumulator:
             if self.measure == "eps":
                 eps = eps_in_unit(fit_plane(samples).eps, self.unit)
                 return CycleScore(reward=float(planar_reward(eps, self.k_planar)), n=n, eps=eps)
-            pv3 = float(pca(samples).pv[2])
+            result = pca(samples)
         except DegenerateDataError:
             return CycleScore(reward=0.0, n=n)
+        pv3 = float(result.pv[2])
+        if self.measure == "u3":
+            angle = angle_between_normals_deg(result.u3, self.reference_u3)
+            return CycleScore(reward=-self.k_planar * angle / 90.0, n=n, pv3=pv3, u3_angle_deg=angle)
         return CycleScore(reward=self.k_planar * (1.0 - pv3 / 100.0), n=n, pv3=pv3)
 
     def _make_room(self) -> None:

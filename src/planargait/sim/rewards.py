@@ -12,8 +12,8 @@ gait events themselves (``humanlike`` switches them on beside the planar term) s
 that a walker can be asked for heel strike, toe off, even steps and double support
 directly. The event terms only ever take away: paying per good event is farmed by
 stepping in place (measured: a touchdown every 9 control steps at 0.3 m/s).
-knee_range and torso_lean are not the paper's either: they penalise joints that
-leave a human range (knee flexion past about 75 deg, where human walking peaks at
+knee_range, plane_normal and torso_lean are not the paper's either: they penalise
+a plane turned away from the human one and joints that leave a human range (knee flexion past about 75 deg, where human walking peaks at
 55-65; a torso leaning more than 5 deg), with no reference trajectory to track.
 
 Both tables are generated from :data:`TERMS` and :data:`PRESET_TERMS`.
@@ -64,6 +64,8 @@ TERMS: tuple[RewardTerm, ...] = (
                                      "(liftoff to touchdown), S' the other leg's last: catches a leg that shuffles"),
     RewardTerm("knee_range", 2.0, "-w x mean over legs of max(0, knee - knee_free_deg)/(140 - knee_free_deg), knee "
                                   "= thigh - shank elevation"),
+    RewardTerm("plane_normal", 3.0, "per leg, per complete cycle: -w x angle(u3, human u3)/90, u3 the normal of "
+                                    "the cycle's PCA plane, the human's from the bundled trials (deg)"),
     RewardTerm("torso_lean", 2.0, "-w x max(0, abs(pitch) - torso_free_deg)/(57.3 - torso_free_deg), pitch in deg "
                                   "(57.3 = the alive test's 1 rad)"),
 )

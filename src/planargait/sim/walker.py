@@ -163,7 +163,7 @@ class WalkerEnv(gym.Env):
                 ``heel_bonus``, ``pv3``, ``humanlike``.
             reward_weights: ``{term: weight}`` overrides (terms: alive, progress,
                 joint, planar, electricity, torque, heel_bonus, pv3, foot_strike,
-                toe_off, step_rhythm, swing_rhythm, support, knee_range, torso_lean).
+                toe_off, step_rhythm, swing_rhythm, support, knee_range, plane_normal, torso_lean).
             config: the physics, sensing and reward-shape settings
                 (:class:`~planargait.sim.config.WalkerConfig`, whose fields document
                 each one); ``settings`` given by name override it, for example
@@ -242,6 +242,13 @@ class WalkerEnv(gym.Env):
             )
         if weights["pv3"] != 0.0:
             self._pv3_acc = PlanarAccumulator(measure="pv3", k_planar=weights["pv3"], min_samples=self.planar_min_samples)
+        self._normal_acc = None
+        if weights["plane_normal"] != 0.0:
+            from planargait.gait.reference import human_kinematic_reference
+
+            self._normal_acc = PlanarAccumulator(measure="u3", k_planar=weights["plane_normal"],
+                                                 min_samples=self.planar_min_samples,
+                                                 reference_u3=human_kinematic_reference().u3)
         self._events = StreamingContactEvents(n_legs=2, min_hold_steps=self.min_hold_steps)
 
         self._physics = None
@@ -250,6 +257,7 @@ class WalkerEnv(gym.Env):
         self._initial_z = 0.0
         self._potential = 0.0
         self._pv3_seen = np.zeros(2, dtype=bool)
+        self._normal_seen = np.zeros(2, dtype=bool)
         self._step_index = 0
         # (leg, control step, duration of the step it ended in steps) of the last
         # touchdown; leg -1 before the first one.
@@ -428,6 +436,9 @@ class WalkerEnv(gym.Env):
         if self._pv3_acc is not None:
             self._pv3_acc.reset()
         self._pv3_seen[:] = False
+        if self._normal_acc is not None:
+            self._normal_acc.reset()
+        self._normal_seen[:] = False
         self._step_index = 0
         self._last_touchdown = (-1, 0, 0)
         self._liftoff_step = [-1, -1]
@@ -535,6 +546,7 @@ class WalkerEnv(gym.Env):
         events = self._events.update(sense["contact"], sense["s_min"], sense["s_max"])
         planar = self._planar_acc
         pv3 = self._pv3_acc
+        normal = self._normal_acc
         for event in events:
             # Penalties only: a bonus per event would pay for many short steps.
             if event.kind == "liftoff":
@@ -557,10 +569,18 @@ class WalkerEnv(gym.Env):
                     terms["reward_pv3"] += score.reward
                     scores.append(("pv3", event.leg, score))
                 self._pv3_seen[event.leg] = True
+            if normal is not None:
+                score = normal.close_cycle(event.leg, keep_last=event.delay_steps)
+                if self._normal_seen[event.leg]:
+                    terms["reward_plane_normal"] += score.reward
+                    scores.append(("plane_normal", event.leg, score))
+                self._normal_seen[event.leg] = True
         if planar is not None:
             planar.append(elevation)
         if pv3 is not None:
             pv3.append(elevation)
+        if normal is not None:
+            normal.append(elevation)
 
         reward = float(sum(terms.values()))
         terminated = self.terminate_when_unhealthy and not healthy
