@@ -65,6 +65,8 @@ def training_steps_per_s(config: TrainConfig, folder: Path) -> tuple[float, dict
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--steps", type=int, default=20_000, help="env steps per measurement")
+    parser.add_argument("--only", choices=("all", "reinforce"), default="all",
+                        help="reinforce: only the REINFORCE rows (a minute or two)")
     args = parser.parse_args()
     torch.set_num_threads(1)
     base = TrainConfig(preset="proposed")
@@ -90,6 +92,10 @@ def main() -> None:
         pooled_long_rate, _ = training_steps_per_s(
             TrainConfig(algo="reinforce", episodes=max(args.steps // 1000, 16), **pooled,
                         env={"terminate_when_unhealthy": False}), Path(tmp) / "reinforce8_shared_long")
+        if args.only == "reinforce":
+            _print_reinforce(random_rate, random_long, reinforce_rate, batched_rate, long_rate, pooled_rate,
+                             pooled_long_rate)
+            return
         ppo_rate, _ = training_steps_per_s(
             TrainConfig(algo="ppo", steps=args.steps, envs=4, checkpoint_every_s=1e9), Path(tmp) / "ppo")
         fast = apply_overrides(
@@ -127,6 +133,20 @@ def main() -> None:
     full = PAPER_EPISODES * 1000 / long_rate
     print(f"the paper's {PAPER_EPISODES:,} episodes at 1000 steps each would take {full / 3600:.0f} h "
           f"({full / 86400:.1f} days) on one core here")
+
+
+def _print_reinforce(random_rate, random_long, reinforce_rate, batched_rate, long_rate, pooled_rate,
+                     pooled_long_rate) -> None:
+    print(f"random actions, one env:                     {random_rate:8.0f} steps/s (episodes end at falls)")
+    print(f"random actions, one env, 1000-step episodes:  {random_long:8.0f} steps/s")
+    for name, rate, reference in (
+        ("reinforce, short episodes, 1 per update (paper)", reinforce_rate, random_rate),
+        ("reinforce, short episodes, 8 per update", batched_rate, random_rate),
+        ("reinforce, 1000-step episodes, 1 per update", long_rate, random_long),
+        ("reinforce, short episodes, 8 per update, shared", pooled_rate, random_rate),
+        ("reinforce, 1000-step episodes, 8 per update, shared", pooled_long_rate, random_long),
+    ):
+        print(f"{name:52s} {rate:8.0f} steps/s = {rate / reference:5.2f}x (target >= 0.7x)")
 
 
 if __name__ == "__main__":  # worker processes (forkserver) import this file
