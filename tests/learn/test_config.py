@@ -44,7 +44,7 @@ def test_overrides_are_typed():
         ("reinforce=3", "table of settings"),
         ("gamma", "KEY=VALUE"),
         ("env.min_hold_step=1", "unknown walker setting in --set: 'env.min_hold_step'"),
-        ("env.control_dt=fast", "env.control_dt must be float"),
+        ("env.control_dt=fast", "env.control_dt must be a float"),
         ("env.target_speed_mps=-1", "target_speed_mps must be a positive number or none"),
         ("env.power_coefs=[1, 2]", "power_coefs must give"),
         ("env=3", "table of settings"),

@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from planargait.errors import InputError, unknown_name
+from planargait.settings import coerce, help_field
 from planargait.sim.config import WalkerConfig
 
 ALGOS = ("reinforce", "ppo", "sac")
@@ -27,11 +28,7 @@ VEC_ENVS = ("dummy", "subproc", "shared")
 PAPER_EPISODES = 500_000
 
 
-def _f(default: Any, help: str, **kwargs: Any) -> Any:
-    """A dataclass field with its help text (shown by ``planargait train --help``)."""
-    if isinstance(default, (dict, list)):
-        return field(default_factory=lambda: type(default)(default), metadata={"help": help}, **kwargs)
-    return field(default=default, metadata={"help": help}, **kwargs)
+_f = help_field
 
 
 @dataclass
@@ -305,34 +302,7 @@ def _apply(target: Any, data: dict[str, Any], prefix: str, source: str) -> None:
         if isinstance(current, dict) and isinstance(value, dict):
             setattr(target, key, {**current, **value})
             continue
-        setattr(target, key, _coerce(value, hints[key], name, source))
-
-
-def _coerce(value: Any, kind: Any, name: str, source: str) -> Any:
-    if kind is bool:
-        if isinstance(value, bool):
-            return value
-    elif kind is int:
-        if isinstance(value, int) and not isinstance(value, bool):
-            return value
-        if isinstance(value, float) and value.is_integer():
-            return int(value)
-    elif kind is float:
-        if isinstance(value, (int, float)) and not isinstance(value, bool):
-            number = float(value)
-            if number == number and abs(number) != float("inf"):
-                return number
-    elif kind is str:
-        if isinstance(value, str):
-            return value
-    elif kind is list:
-        if isinstance(value, list):
-            return value
-    elif kind is dict:
-        if isinstance(value, dict):
-            return value
-    type_name = getattr(kind, "__name__", str(kind))
-    raise InputError(f"{source}: {name} must be a {type_name} (finite), got {value!r}")
+        setattr(target, key, coerce(value, hints[key], name, source))
 
 
 def dict_to_toml(data: dict[str, Any]) -> str:

@@ -12,13 +12,13 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import types
 import typing
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 from planargait.errors import InputError, unknown_name
+from planargait.settings import coerce, help_field
 from planargait.gait.events import DEFAULT_MIN_HOLD_STEPS
 from planargait.gait.plane import ANGLE_UNITS
 
@@ -26,10 +26,7 @@ BACKENDS = ("pybullet", "mujoco")
 KNEE_LIMIT_DEG = 140.0  # the knee's flexion limit (Table 2), where knee_range reaches its weight
 
 
-def _f(default: Any, help: str) -> Any:
-    if isinstance(default, (dict, list)):
-        return field(default_factory=lambda: type(default)(default), metadata={"help": help})
-    return field(default=default, metadata={"help": help})
+_f = help_field
 
 
 @dataclass(frozen=True)
@@ -107,7 +104,7 @@ class WalkerConfig:
         for key, value in changes.items():
             if key not in names:
                 raise unknown_name(f"walker setting in {source}:", f"{prefix}{key}", [f"{prefix}{n}" for n in names])
-            values[key] = _coerce(value, hints[key], f"{prefix}{key}", source)
+            values[key] = coerce(value, hints[key], f"{prefix}{key}", source)
         return dataclasses.replace(self, **values)
 
     def to_dict(self) -> dict[str, Any]:
@@ -118,31 +115,3 @@ class WalkerConfig:
 
 def walker_setting_names() -> tuple[str, ...]:
     return tuple(f.name for f in dataclasses.fields(WalkerConfig))
-
-
-def _coerce(value: Any, kind: Any, name: str, source: str) -> Any:
-    """``value`` as the field type ``kind`` (int, float, bool, str, tuple, dict, or an optional/union of them)."""
-    options = typing.get_args(kind) if isinstance(kind, types.UnionType) or typing.get_origin(kind) is typing.Union \
-        else (kind,)
-    if type(None) in options and (value is None or (isinstance(value, str) and value.lower() == "none")):
-        return None
-    for option in options:
-        if option is bool and isinstance(value, bool):
-            return value
-        if option is int and isinstance(value, int) and not isinstance(value, bool):
-            return value
-        if option is int and isinstance(value, float) and value.is_integer():
-            return int(value)
-        if option is float and isinstance(value, (int, float)) and not isinstance(value, bool) \
-                and math.isfinite(float(value)):
-            return float(value)
-        if option is str and isinstance(value, str):
-            return value
-        if option is tuple and isinstance(value, (list, tuple)) and all(
-                isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
-            return tuple(float(v) for v in value)
-        if option is dict and isinstance(value, Mapping):
-            return dict(value)
-    wanted = " or ".join("none" if o is type(None) else ("a list of numbers" if o is tuple else getattr(o, "__name__", str(o)))
-                         for o in options)
-    raise InputError(f"{source}: {name} must be {wanted}, got {value!r}")
