@@ -48,6 +48,7 @@ CASES = [
     ("evaluate", "wrong format", ["evaluate", "{d}/junk.safetensors"], "not a planargait policy or checkpoint (not a safetensors file)"),
     ("evaluate", "out of range", ["evaluate", "{d}/run", "--episodes", "0"], "--episodes must be >= 1"),
     ("evaluate", "unknown name", ["evaluate", "{d}/run", "--preset", "walk"], "unknown reward preset"),
+    ("evaluate", "unknown name", ["evaluate", "{d}/run", "--backend", "ode"], "unknown physics backend 'ode'"),
     ("report", "missing", ["report", "{d}/missing"], "not a folder"),
     ("report", "empty", ["report", "{d}/empty_dir"], "no gait.json"),
     ("report", "wrong format", ["report", "{d}/bad_gait"], "not valid JSON"),
