@@ -92,9 +92,9 @@ def test_body_position_and_velocity_match_pybullet(make_walker):
         sense = env._sense
         links = env.client.getLinkStates(env.body, list(range(robot.N_LINKS)))
         mean = np.mean([link[0] for link in links], axis=0)
-        np.testing.assert_allclose(sense["body_xy"], mean[:2], atol=1e-6)
+        np.testing.assert_allclose(sense.body_xy, mean[:2], atol=1e-6)
         torso = env.client.getLinkState(env.body, robot.TORSO_LINK, computeLinkVelocity=1)
-        np.testing.assert_allclose(sense["vel"], torso[6])
+        np.testing.assert_allclose(sense.vel, torso[6])
 
 
 def test_elevation_angles_equal_the_gait_core(make_walker):

@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from planargait.sim import robot
-from planargait.sim.sensing import assemble_sense
+from planargait.sim.sensing import Sensing, assemble_sense
 
 if TYPE_CHECKING:
     from planargait.sim.config import WalkerConfig
@@ -106,7 +106,7 @@ class MujocoPhysics:
             self._mujoco.mj_step(self.model, data)
         self._mujoco.mj_forward(self.model, data)
 
-    def read(self, forward_kinematics: bool = True) -> dict[str, Any]:
+    def read(self, forward_kinematics: bool = True) -> Sensing:
         """The sensing record (:func:`~planargait.sim.sensing.assemble_sense`) of the current state."""
         model, data = self.model, self.data
         values = data.qpos[self._qpos].tolist()

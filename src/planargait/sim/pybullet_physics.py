@@ -12,12 +12,12 @@ import contextlib
 import functools
 import os
 import sys
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from planargait.sim import robot
-from planargait.sim.sensing import assemble_sense, foot_axis_from_quaternion
+from planargait.sim.sensing import Sensing, assemble_sense, foot_axis_from_quaternion
 
 if TYPE_CHECKING:
     from planargait.sim.config import WalkerConfig
@@ -121,7 +121,7 @@ class PybulletPhysics:
         self._set_motors(self.body, robot.JOINT_LINKS, self._torque_mode, forces=torques)
         self._step_simulation()
 
-    def read(self, forward_kinematics: bool) -> dict[str, Any]:
+    def read(self, forward_kinematics: bool) -> Sensing:
         """Read the simulator once: joints, links, contacts; everything else follows.
 
         The body position of Gymperium (mean x, y of the 16 links' centres of mass)

@@ -12,13 +12,48 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import Any
+from dataclasses import dataclass
 
 import numpy as np
 
 from planargait.sim import robot
 
 NO_CONTACT_S = -1.0  # info's contact location of a foot without contact (NaN in trajectory.npz)
+
+
+@dataclass(slots=True)
+class Sensing:
+    """What the walker senses at one instant (leg order: left, right).
+
+    Attributes:
+        q, qd: the six joint angles (rad) and speeds.
+        qpos, qvel: x (m), torso z (m), pitch (rad) and the six joints; their rates.
+        torso_xyz, rpy, vel: the torso's centre (m), roll/pitch/yaw (rad) and linear velocity (m/s).
+        body_xy: Gymperium's body position, the mean x, y of the 16 links' centres of mass.
+        points: (2, 5, 3) hip, knee, ankle, heel, toe world positions (m).
+        elevation: (2, 3) thigh, shank, foot elevation angles (deg, SPEC 2.1).
+        contact: (2,) raw foot-ground contact.
+        s_min, s_max: (2,) contact span along each foot, 0 = heel, 1 = toe (NaN without contact);
+            info_s_min, info_s_max the same with NO_CONTACT_S instead of NaN.
+        torques: (6,) the torques of the step that led here (N m), set by the environment.
+    """
+
+    q: list[float]
+    qd: list[float]
+    qpos: list[float]
+    qvel: list[float]
+    torso_xyz: tuple[float, float, float]
+    rpy: tuple[float, float, float]
+    vel: Sequence[float]
+    body_xy: tuple[float, float]
+    points: np.ndarray
+    elevation: np.ndarray
+    contact: np.ndarray
+    s_min: np.ndarray
+    s_max: np.ndarray
+    info_s_min: np.ndarray
+    info_s_max: np.ndarray
+    torques: np.ndarray | None = None
 
 
 def assemble_sense(
@@ -33,7 +68,7 @@ def assemble_sense(
     frames: list[tuple[Sequence[float], Sequence[float], Sequence[float], Sequence[float]]],
     foot_contacts: tuple[list, list],
     foot_contact_tolerance_m: float,
-) -> dict[str, Any]:
+) -> Sensing:
     """The sensing record of one instant.
 
     Args:
@@ -100,23 +135,23 @@ def assemble_sense(
             if az + length * uz <= tolerance:
                 s_max[leg] = 1.0
 
-    return {
-        "q": q,
-        "qd": qd,
-        "qpos": root + q,
-        "qvel": list(root_rates) + qd,
-        "torso_xyz": (tx, ty, tz),
-        "rpy": tuple(rpy),
-        "vel": torso_velocity,
-        "body_xy": (sum_x / robot.N_LINKS, sum_y / robot.N_LINKS),
-        "points": np.array(points).reshape(2, 5, 3),
-        "elevation": np.degrees(np.array(angles)).reshape(2, 3),
-        "contact": np.array(contact),
-        "s_min": np.array(s_min),
-        "s_max": np.array(s_max),
-        "info_s_min": np.array([s_min[0] if contact[0] else NO_CONTACT_S, s_min[1] if contact[1] else NO_CONTACT_S]),
-        "info_s_max": np.array([s_max[0] if contact[0] else NO_CONTACT_S, s_max[1] if contact[1] else NO_CONTACT_S]),
-    }
+    return Sensing(
+        q=q,
+        qd=qd,
+        qpos=root + q,
+        qvel=list(root_rates) + qd,
+        torso_xyz=(tx, ty, tz),
+        rpy=tuple(rpy),
+        vel=torso_velocity,
+        body_xy=(sum_x / robot.N_LINKS, sum_y / robot.N_LINKS),
+        points=np.array(points).reshape(2, 5, 3),
+        elevation=np.degrees(np.array(angles)).reshape(2, 3),
+        contact=np.array(contact),
+        s_min=np.array(s_min),
+        s_max=np.array(s_max),
+        info_s_min=np.array([s_min[0] if contact[0] else NO_CONTACT_S, s_min[1] if contact[1] else NO_CONTACT_S]),
+        info_s_max=np.array([s_max[0] if contact[0] else NO_CONTACT_S, s_max[1] if contact[1] else NO_CONTACT_S]),
+    )
 
 
 def foot_axis_from_quaternion(quaternion: Sequence[float]) -> tuple[float, float, float]:

@@ -18,7 +18,7 @@ from planargait.gait.events import StreamingContactEvents
 from planargait.sim import robot
 from planargait.sim.config import KNEE_LIMIT_DEG, WalkerConfig, walker_setting_names
 from planargait.sim.rewards import TERM_NAMES, resolve_reward, term_table
-from planargait.sim.sensing import assemble_sense, foot_axis_from_quaternion
+from planargait.sim.sensing import Sensing
 
 RESET_OPTIONS = ("qpos", "qvel")
 _REWARD_KEYS = tuple(f"reward_{name}" for name in TERM_NAMES)
@@ -253,7 +253,7 @@ class WalkerEnv(gym.Env):
 
         self._physics = None
         self._physics_pid: int | None = None
-        self._sense: dict[str, Any] | None = None
+        self._sense: Sensing | None = None
         self._initial_z = 0.0
         self._potential = 0.0
         self._pv3_seen = np.zeros(2, dtype=bool)
@@ -343,20 +343,20 @@ class WalkerEnv(gym.Env):
             pass
 
     # -------------------------------------------------------------------- sensing
-    def _read(self, forward_kinematics: bool) -> dict[str, Any]:
+    def _read(self, forward_kinematics: bool) -> Sensing:
         """The engine's sensing record (:func:`~planargait.sim.sensing.assemble_sense`)."""
         return self._physics.read(forward_kinematics)
 
-    def _observe(self, sense: dict[str, Any]) -> tuple[np.ndarray, float, int, bool]:
+    def _observe(self, sense: Sensing) -> tuple[np.ndarray, float, int, bool]:
         """Observation, distance to target, joints at limit, finite state."""
-        tx, ty, tz = sense["torso_xyz"]
-        roll, pitch, yaw = sense["rpy"]
-        bx, by = sense["body_xy"]
+        tx, ty, tz = sense.torso_xyz
+        roll, pitch, yaw = sense.rpy
+        bx, by = sense.body_xy
         gx, gy = self.walk_target
         dist = math.hypot(gx - bx, gy - by)
         angle = math.atan2(gy - by, gx - bx) - yaw
         cos_y, sin_y = math.cos(yaw), math.sin(yaw)
-        v0, v1, v2 = sense["vel"]
+        v0, v1, v2 = sense.vel
         values = [
             tz - self._initial_z,
             math.sin(angle),
@@ -369,17 +369,17 @@ class WalkerEnv(gym.Env):
         ]
         n_joint = 0
         limit = self.joint_limit_threshold
-        for angle_rad, speed, mid, inv_half in zip(sense["q"], sense["qd"], self._joint_mid_list, self._joint_inv_half_list):
+        for angle_rad, speed, mid, inv_half in zip(sense.q, sense.qd, self._joint_mid_list, self._joint_inv_half_list):
             scaled = (angle_rad - mid) * inv_half
             if abs(scaled) > limit:
                 n_joint += 1
             values.append(scaled)
             values.append(0.1 * speed)
-        contact = sense["contact"]
+        contact = sense.contact
         values.append(1.0 if contact[0] else 0.0)
         values.append(1.0 if contact[1] else 0.0)
         total = sum(values)
-        finite = math.isfinite(total) and math.isfinite(dist) and math.isfinite(sense["points"].sum())
+        finite = math.isfinite(total) and math.isfinite(dist) and math.isfinite(sense.points.sum())
         bound = self.observation_clip
         if finite:
             clipped = [bound if v > bound else (-bound if v < -bound else v) for v in values]
@@ -387,8 +387,8 @@ class WalkerEnv(gym.Env):
             clipped = [min(max(v, -bound), bound) if math.isfinite(v) else 0.0 for v in values]
         return np.array(clipped, dtype=np.float32), dist, n_joint, finite
 
-    def _info(self, sense: dict[str, Any], events=(), scores=(), blowup: bool = False) -> dict[str, Any]:
-        tx, ty, tz = sense["torso_xyz"]
+    def _info(self, sense: Sensing, events=(), scores=(), blowup: bool = False) -> dict[str, Any]:
+        tx, ty, tz = sense.torso_xyz
         if not self.gait_info:
             return {
                 "events": tuple(events),
@@ -397,21 +397,21 @@ class WalkerEnv(gym.Env):
                 "physics_blowup": blowup,
             }
         return {
-            "elevation_deg": sense["elevation"],
-            "points": sense["points"],
-            "contact": sense["contact"],
-            "contact_s_min": sense["info_s_min"],
-            "contact_s_max": sense["info_s_max"],
+            "elevation_deg": sense.elevation,
+            "points": sense.points,
+            "contact": sense.contact,
+            "contact_s_min": sense.info_s_min,
+            "contact_s_max": sense.info_s_max,
             "events": tuple(events),
             "cycle_scores": tuple(scores),
             "torso_xyz": np.array((tx, ty, tz)),
-            "torso_pitch": sense["rpy"][1],
+            "torso_pitch": sense.rpy[1],
             "x_position": tx,
-            "joint_angles": np.array(sense["q"]),
-            "joint_speeds": np.array(sense["qd"]),
-            "qpos": np.array(sense["qpos"]),
-            "qvel": np.array(sense["qvel"]),
-            "torques": sense["torques"],
+            "joint_angles": np.array(sense.q),
+            "joint_speeds": np.array(sense.qd),
+            "qpos": np.array(sense.qpos),
+            "qvel": np.array(sense.qvel),
+            "torques": sense.torques,
             "physics_blowup": blowup,
         }
 
@@ -445,11 +445,11 @@ class WalkerEnv(gym.Env):
         self._swing_steps = [0, 0]
         self._double_support_steps = 0
         sense = self._read(forward_kinematics=True)
-        self._initial_z = sense["torso_xyz"][2]
-        sense["torques"] = np.zeros(6)
+        self._initial_z = sense.torso_xyz[2]
+        sense.torques = np.zeros(6)
         obs, dist, _, _ = self._observe(sense)
         self._potential = dist
-        self._events.update(sense["contact"], sense["s_min"], sense["s_max"])
+        self._events.update(sense.contact, sense.s_min, sense.s_max)
         self._sense = sense
         return obs, self._info(sense)
 
@@ -466,7 +466,7 @@ class WalkerEnv(gym.Env):
         self._physics.place(qpos, qvel, fresh=False)
         sense = self._read(forward_kinematics=True)
         self._potential = self._observe(sense)[1]
-        sense["torques"] = np.zeros(6)
+        sense.torques = np.zeros(6)
         self._sense = sense
 
     @staticmethod
@@ -498,23 +498,23 @@ class WalkerEnv(gym.Env):
         torques = np.array(torque_list)
 
         sense = self._read(forward_kinematics=False)
-        sense["torques"] = torques
+        sense.torques = torques
         obs, dist, n_joint, finite = self._observe(sense)
         w = self._w
         terms = dict.fromkeys(_REWARD_KEYS, 0.0)
         scores = []
         events = ()
         if not finite:
-            sense["elevation"] = np.full((2, 3), np.nan)
+            sense.elevation = np.full((2, 3), np.nan)
             terms["reward_alive"] = -w["alive"]
             self._sense = sense
             info = self._info(sense, blowup=True)
             info.update(terms)
             return obs, -w["alive"], True, False, info
 
-        elevation = sense["elevation"]
-        tz = sense["torso_xyz"][2]
-        pitch = sense["rpy"][1]
+        elevation = sense.elevation
+        tz = sense.torso_xyz[2]
+        pitch = sense.rpy[1]
         healthy = tz > self.healthy_z and abs(pitch) < self.healthy_pitch
         terms["reward_alive"] = w["alive"] if healthy else -w["alive"]
         advance = self._potential - dist
@@ -525,7 +525,7 @@ class WalkerEnv(gym.Env):
         self._potential = dist
         terms["reward_joint"] = -w["joint"] * n_joint
         if w["electricity"] != 0.0 or w["torque"] != 0.0:
-            power = sum(abs(x * 0.1 * speed) for x, speed in zip(actions, sense["qd"]))
+            power = sum(abs(x * 0.1 * speed) for x, speed in zip(actions, sense.qd))
             terms["reward_electricity"] = -w["electricity"] * power / 6.0
             terms["reward_torque"] = -w["torque"] * sum(x * x for x in actions) / 6.0
         if w["knee_range"] != 0.0:
@@ -538,12 +538,12 @@ class WalkerEnv(gym.Env):
 
         self._step_index += 1
         if w["support"] != 0.0:
-            feet = sum(map(bool, sense["contact"]))
+            feet = sum(map(bool, sense.contact))
             self._double_support_steps = self._double_support_steps + 1 if feet == 2 else 0
             if self.max_double_support_s is not None and self._double_support_steps * self.dt > self.max_double_support_s:
                 feet = 0
             terms["reward_support"] = w["support"] * (feet - 1)
-        events = self._events.update(sense["contact"], sense["s_min"], sense["s_max"])
+        events = self._events.update(sense.contact, sense.s_min, sense.s_max)
         planar = self._planar_acc
         pv3 = self._pv3_acc
         normal = self._normal_acc
@@ -621,7 +621,7 @@ class WalkerEnv(gym.Env):
             gym.logger.warn("render() called without a render_mode; create the env with render_mode='rgb_array'")
             return None
         self._ensure_sim()
-        x = self._sense["torso_xyz"][0] if self._sense is not None else 0.0
+        x = self._sense.torso_xyz[0] if self._sense is not None else 0.0
         if not math.isfinite(x):
             x = 0.0
         return self._physics.render(x, self.width, self.height, self.camera_distance)
