@@ -94,12 +94,14 @@ def test_a_reinforce_table_of_planargait_0_2_keeps_the_settings_it_was_trained_w
 def test_the_shipped_reinforce_walkers_act_as_they_were_trained():
     from planargait.learn.policy import load_policy
 
-    policy = load_policy("proposed-reinforce")
-    assert policy.config.reinforce.mean_squash == "none" and policy.config.reinforce.log_std_bound == "clamp"
-    # RESULTS.md: its mean actions sit past the bound on some joints, which only an unsquashed mean can do.
-    obs = np.random.default_rng(0).normal(size=(64, policy.obs_dim))
-    mean, _ = policy._actor(policy._normalize(obs))
-    assert np.abs(mean).max() > 1.0
+    for name in ("proposed-reinforce", "comparative-reinforce"):
+        policy = load_policy(name)
+        settings = policy.config.reinforce
+        assert (settings.mean_squash, settings.log_std_bound, settings.normalize_obs) == ("tanh", "tanh", True)
+        # A squashed mean never leaves the action bound, however far the observation is from the data.
+        obs = np.random.default_rng(0).normal(scale=50.0, size=(64, policy.obs_dim))
+        mean, _ = policy._actor(policy._normalize(obs))
+        assert np.abs(mean).max() <= 1.0 and policy.obs_stats is not None
 
 
 def test_walker_settings_have_one_source_and_optional_ones_clear():
