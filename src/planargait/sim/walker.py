@@ -256,8 +256,9 @@ class WalkerEnv(gym.Env):
         self._sense: Sensing | None = None
         self._initial_z = 0.0
         self._potential = 0.0
-        self._pv3_seen = np.zeros(2, dtype=bool)
-        self._normal_seen = np.zeros(2, dtype=bool)
+        self._cycle_terms = [(name, accumulator, np.zeros(2, dtype=bool))
+                             for name, accumulator in (("pv3", self._pv3_acc), ("plane_normal", self._normal_acc))
+                             if accumulator is not None]
         self._step_index = 0
         # (leg, control step, duration of the step it ended in steps) of the last
         # touchdown; leg -1 before the first one.
@@ -433,12 +434,9 @@ class WalkerEnv(gym.Env):
         self._events.reset()
         if self._planar_acc is not None:
             self._planar_acc.reset()
-        if self._pv3_acc is not None:
-            self._pv3_acc.reset()
-        self._pv3_seen[:] = False
-        if self._normal_acc is not None:
-            self._normal_acc.reset()
-        self._normal_seen[:] = False
+        for _, accumulator, seen in self._cycle_terms:
+            accumulator.reset()
+            seen[:] = False
         self._step_index = 0
         self._last_touchdown = (-1, 0, 0)
         self._liftoff_step = [-1, -1]
@@ -545,8 +543,6 @@ class WalkerEnv(gym.Env):
             terms["reward_support"] = w["support"] * (feet - 1)
         events = self._events.update(sense.contact, sense.s_min, sense.s_max)
         planar = self._planar_acc
-        pv3 = self._pv3_acc
-        normal = self._normal_acc
         for event in events:
             # Penalties only: a bonus per event would pay for many short steps.
             if event.kind == "liftoff":
@@ -563,24 +559,17 @@ class WalkerEnv(gym.Env):
                 score = planar.close_cycle(event.leg, keep_last=event.delay_steps)
                 terms["reward_planar"] += score.reward
                 scores.append(("planar", event.leg, score))
-            if pv3 is not None:
-                score = pv3.close_cycle(event.leg, keep_last=event.delay_steps)
-                if self._pv3_seen[event.leg]:
-                    terms["reward_pv3"] += score.reward
-                    scores.append(("pv3", event.leg, score))
-                self._pv3_seen[event.leg] = True
-            if normal is not None:
-                score = normal.close_cycle(event.leg, keep_last=event.delay_steps)
-                if self._normal_seen[event.leg]:
-                    terms["reward_plane_normal"] += score.reward
-                    scores.append(("plane_normal", event.leg, score))
-                self._normal_seen[event.leg] = True
+            # Terms of complete cycles only: the buffer before a leg's first heel strike is not scored.
+            for name, accumulator, seen in self._cycle_terms:
+                score = accumulator.close_cycle(event.leg, keep_last=event.delay_steps)
+                if seen[event.leg]:
+                    terms[f"reward_{name}"] += score.reward
+                    scores.append((name, event.leg, score))
+                seen[event.leg] = True
         if planar is not None:
             planar.append(elevation)
-        if pv3 is not None:
-            pv3.append(elevation)
-        if normal is not None:
-            normal.append(elevation)
+        for _, accumulator, _ in self._cycle_terms:
+            accumulator.append(elevation)
 
         reward = float(sum(terms.values()))
         terminated = self.terminate_when_unhealthy and not healthy
