@@ -12,28 +12,13 @@ Usage: ``python benchmarks/engine_throughput.py [--steps N] [--repeats R]``.
 from __future__ import annotations
 
 import argparse
-import time
 
 import numpy as np
 
-from planargait.sim.walker import WalkerEnv
+
+from env_throughput import env_loop
 
 ENGINES = ("pybullet", "mujoco")
-
-
-def steps_per_s(backend: str, actions: np.ndarray, gait_info: bool) -> tuple[float, int]:
-    env = WalkerEnv(reward="humanlike", backend=backend, gait_info=gait_info)
-    env.reset(seed=0)
-    falls = 0
-    start = time.perf_counter()
-    for action in actions:
-        _, _, terminated, truncated, _ = env.step(action)
-        if terminated or truncated:
-            falls += 1
-            env.reset()
-    rate = len(actions) / (time.perf_counter() - start)
-    env.close()
-    return rate, falls
 
 
 def main() -> None:
@@ -47,7 +32,7 @@ def main() -> None:
         falls = dict.fromkeys(ENGINES, 0)
         for _ in range(args.repeats):
             for backend in ENGINES:
-                rate, count = steps_per_s(backend, actions, gait_info)
+                rate, count = env_loop(actions, "humanlike", backend=backend, gait_info=gait_info)
                 best[backend] = max(best[backend], rate)
                 falls[backend] = count
         label = "full gait info" if gait_info else "lean info (training)"

@@ -29,8 +29,9 @@ from common import bare_loop
 from planargait.sim.walker import WalkerEnv
 
 
-def env_loop(actions: np.ndarray, preset: str) -> tuple[float, int]:
-    env = WalkerEnv(reward=preset)
+def env_loop(actions: np.ndarray, preset: str, **settings) -> tuple[float, int]:
+    """Steps/s and resets of ``WalkerEnv`` with these actions (``settings``: WalkerConfig fields)."""
+    env = WalkerEnv(reward=preset, **settings)
     env.reset(seed=0)
     episodes = 0
     start = time.perf_counter()

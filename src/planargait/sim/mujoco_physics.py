@@ -113,10 +113,9 @@ class MujocoPhysics:
         rates = data.qvel[self._dof].tolist()
         frames = []
         for leg in (0, 1):
-            hip, knee, ankle = (data.xanchor[j].tolist() for j in self._leg_joints[3 * leg: 3 * leg + 3])
-            centre = data.geom_xpos[self._feet[leg]]
-            axis = centre - data.xanchor[self._leg_joints[3 * leg + 2]]
-            frames.append((hip, knee, ankle, (axis / np.linalg.norm(axis)).tolist()))
+            hip, knee, ankle = (data.xanchor[j] for j in self._leg_joints[3 * leg: 3 * leg + 3])
+            axis = data.geom_xpos[self._feet[leg]] - ankle  # the foot capsule's centre lies ahead of the ankle
+            frames.append((hip.tolist(), knee.tolist(), ankle.tolist(), (axis / np.linalg.norm(axis)).tolist()))
         foot_contacts: tuple[list, list] = ([], [])
         left, right = self._feet
         for index in range(data.ncon):

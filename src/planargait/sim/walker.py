@@ -234,21 +234,22 @@ class WalkerEnv(gym.Env):
         self.reward_names = TERM_NAMES
         self._w = dict(weights)
         self._planar_acc = None
-        self._pv3_acc = None
+        # Terms scored on complete cycles only: (name, accumulator, which legs have closed a first cycle).
+        self._cycle_terms: list[tuple[str, PlanarAccumulator, np.ndarray]] = []
         if weights["planar"] != 0.0:
             self._planar_acc = PlanarAccumulator(
                 measure="eps", unit=self.reward_config.planar_unit, k_planar=weights["planar"],
                 min_samples=self.planar_min_samples,
             )
         if weights["pv3"] != 0.0:
-            self._pv3_acc = PlanarAccumulator(measure="pv3", k_planar=weights["pv3"], min_samples=self.planar_min_samples)
-        self._normal_acc = None
+            self._cycle_terms.append(("pv3", PlanarAccumulator(
+                measure="pv3", k_planar=weights["pv3"], min_samples=self.planar_min_samples), np.zeros(2, dtype=bool)))
         if weights["plane_normal"] != 0.0:
             from planargait.gait.reference import human_kinematic_reference
 
-            self._normal_acc = PlanarAccumulator(measure="u3", k_planar=weights["plane_normal"],
-                                                 min_samples=self.planar_min_samples,
-                                                 reference_u3=human_kinematic_reference().u3)
+            self._cycle_terms.append(("plane_normal", PlanarAccumulator(
+                measure="u3", k_planar=weights["plane_normal"], min_samples=self.planar_min_samples,
+                reference_u3=human_kinematic_reference().u3), np.zeros(2, dtype=bool)))
         self._events = StreamingContactEvents(n_legs=2, min_hold_steps=self.min_hold_steps)
 
         self._physics = None
@@ -256,9 +257,6 @@ class WalkerEnv(gym.Env):
         self._sense: Sensing | None = None
         self._initial_z = 0.0
         self._potential = 0.0
-        self._cycle_terms = [(name, accumulator, np.zeros(2, dtype=bool))
-                             for name, accumulator in (("pv3", self._pv3_acc), ("plane_normal", self._normal_acc))
-                             if accumulator is not None]
         self._step_index = 0
         # (leg, control step, duration of the step it ended in steps) of the last
         # touchdown; leg -1 before the first one.
