@@ -15,7 +15,6 @@ import argparse
 
 import numpy as np
 
-
 from env_throughput import env_loop
 
 ENGINES = ("pybullet", "mujoco")
