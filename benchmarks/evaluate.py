@@ -18,7 +18,7 @@ from pathlib import Path
 
 from common import bare_seconds
 
-from planargait.evaluate import evaluate
+from planargait.pipelines import evaluate
 from planargait.learn import TrainConfig, train
 from planargait.report.document import write_report
 

@@ -28,7 +28,7 @@ from pathlib import Path
 
 from common import random_limit_steps_per_s
 
-from planargait.evaluate import evaluate
+from planargait.pipelines import evaluate
 from planargait.evaluate.targets import HUMANLIKE_WALK_TARGETS, unmet_targets
 from planargait.learn import TrainConfig
 from planargait.learn.runs import RunDir, checkpoint_step

@@ -38,7 +38,7 @@ def main() -> None:
         engine = f"{args.backend}-" if args.backend else ""
         evaluation = args.run / f"evaluation-{engine}{args.seed}-{args.episodes}"
         if not (evaluation / "gait.json").is_file():
-            from planargait.evaluate import evaluate
+            from planargait.pipelines import evaluate
 
             evaluate(args.run, out=evaluation, episodes=args.episodes, seed=args.seed, figures=False,
                      backend=args.backend)

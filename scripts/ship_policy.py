@@ -15,7 +15,7 @@ import shutil
 import tempfile
 from pathlib import Path
 
-from planargait.evaluate import evaluate
+from planargait.pipelines import evaluate
 from planargait.learn.artifacts import POLICY_FILE
 
 TARGET = Path(__file__).resolve().parent.parent / "src" / "planargait" / "data" / "policies"

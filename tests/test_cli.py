@@ -136,7 +136,7 @@ def test_usage_errors_are_one_line(args, message):
 
 
 def test_demo(tmp_path):
-    from planargait.report.demo import demo_walkers
+    from planargait.pipelines import demo_walkers
 
     result = run("demo", "--out", str(tmp_path / "demo"), "--no-video")
     assert result.returncode == 0, result.stderr

@@ -6,13 +6,10 @@ Every ``import`` counts, also those inside functions (a deferred import still ti
 import ast
 from pathlib import Path
 
-import pytest
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "planargait"
 # Each level may import only the levels before it; evaluate and report are peers.
-LEVELS = {"gait": 0, "sim": 1, "learn": 2, "evaluate": 3, "report": 3, "sweep": 4, "cli": 5}
-# Known and filed (the MuJoCo/WalkerEnv issue): the evaluation pipeline and its figures import each other.
-KNOWN_CYCLES = [{"planargait.evaluate.rollout", "planargait.report.evaluation_figures"}]
+LEVELS = {"gait": 0, "sim": 1, "learn": 2, "evaluate": 3, "report": 3, "pipelines": 4, "sweep": 5, "cli": 6}
 
 
 def _module_name(path: Path) -> str:
@@ -85,10 +82,4 @@ def test_no_import_cycles_between_modules():
     packages = {name for name in graph if (SRC / Path(*name.split(".")[1:]) / "__init__.py").is_file()}
     # A package's __init__ only re-exports its modules; cycles through it are not between modules.
     modules_only = {a: {b for b in targets if b not in packages} for a, targets in graph.items() if a not in packages}
-    assert [c for c in _cycles(modules_only) if c not in KNOWN_CYCLES] == []
-
-
-@pytest.mark.parametrize("cycle", KNOWN_CYCLES)
-def test_each_known_cycle_still_exists(cycle):
-    graph = _graph()
-    assert any(cycle <= component for component in _cycles(graph)), "fixed: remove it from KNOWN_CYCLES"
+    assert _cycles(modules_only) == []

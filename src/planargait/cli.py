@@ -75,8 +75,8 @@ def analyze(
     the human values of Yamano et al. (2024), Table 1.
     """
     from planargait.gait.markers import MarkerOptions
-    from planargait.report.analysis import analyze as run_analysis
-    from planargait.report.analysis import resolve_input
+    from planargait.pipelines import analyze as run_analysis
+    from planargait.pipelines import resolve_input
 
     if debounce < 1:
         raise InputError(f"--debounce must be >= 1 step, got {debounce}")
@@ -103,8 +103,8 @@ def demo(
     side-by-side table with the paper's values. Without shipped walkers it
     analyses the bundled human trials.
     """
-    from planargait.report.analysis import analyze as run_analysis
-    from planargait.report.demo import run_demo
+    from planargait.pipelines import analyze as run_analysis
+    from planargait.pipelines import run_demo
 
     result = run_demo(out, video=video, progress=lambda text: console.print(f"[dim]{text}[/dim]"))
     if not result.walkers:
@@ -230,7 +230,7 @@ def evaluate(
     Writes per episode a trajectory.npz and a gait.json, over all episodes a
     gait.json of means and spreads, episodes.csv, evaluation.json and figures/.
     """
-    from planargait.evaluate import evaluate as run_evaluation
+    from planargait.pipelines import evaluate as run_evaluation
 
     result = run_evaluation(policy, out=out, episodes=episodes, seed=seed, preset=preset, backend=backend, video=video,
                             figures=figures, human_loop=human_loop, progress=lambda done, total: console.print(f"episode {done}/{total}", end="\r"))

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from planargait.errors import InputError
-from planargait.evaluate import aggregate, evaluate
+from planargait.evaluate import aggregate
+from planargait.pipelines import evaluate
 from planargait.learn import TrainConfig, train
 
 

@@ -39,7 +39,7 @@ def test_each_shipped_walker_loads_by_name(name):
 def test_shipped_first_episode_reproduces_its_shipped_row(name, tmp_path):
     import csv
 
-    from planargait.evaluate import evaluate
+    from planargait.pipelines import evaluate
 
     with open(shipped_root() / name / "episodes.csv", newline="") as handle:
         shipped = next(csv.DictReader(handle))
@@ -57,7 +57,7 @@ def test_shipped_first_episode_reproduces_its_shipped_row(name, tmp_path):
 @pytest.mark.slow
 @pytest.mark.parametrize("name", NAMES)
 def test_shipped_evaluation_reproduces_the_shipped_gait_json(name, tmp_path):
-    from planargait.evaluate import evaluate
+    from planargait.pipelines import evaluate
 
     shipped = json.loads((shipped_root() / name / "gait.json").read_text())
     result = evaluate(name, out=tmp_path / "e", episodes=shipped["episodes"], seed=shipped["seeds"][0], figures=False)

@@ -9,9 +9,9 @@ import subprocess
 import pytest
 
 from planargait.errors import InputError
-from planargait.evaluate import evaluate
+from planargait.pipelines import evaluate
 from planargait.learn import TrainConfig, train
-from planargait.report.analysis import analyze
+from planargait.pipelines import analyze
 from planargait.report.document import load_view, write_report
 
 

@@ -218,15 +218,15 @@ def test_drop_charges_foot_strike_by_strike_kind_and_pays_double_support(make_wa
     assert steps[0][2]["reward_support"] == -0.5 and steps[-1][2]["reward_support"] == 0.5
 
 
-def test_step_unevenness_known_answer(make_walker):
+def test_step_unevenness_known_answer():
     from planargait.gait.events import LegEvent
+    from planargait.sim.config import WalkerConfig
+    from planargait.sim.reward_terms import StepRhythm
 
-    env = make_walker(reward="humanlike")
-    env.reset(seed=0)
+    term = StepRhythm(10.0, WalkerConfig(), "rad")
 
     def touchdown(leg, when, delay=2):
-        env._step_index = when + delay
-        return env._step_unevenness(LegEvent(leg, "touchdown", "heel", delay, 0.0, 0.1))
+        return term.unevenness(LegEvent(leg, "touchdown", "heel", delay, 0.0, 0.1), when + delay)
 
     # L, R, L 20 steps apart: the first two have no previous step to compare with.
     assert [touchdown(0, 10), touchdown(1, 30), touchdown(0, 50)] == [0.0, 0.0, 0.0]
@@ -234,7 +234,7 @@ def test_step_unevenness_known_answer(make_walker):
     assert touchdown(1, 75) == 1.0  # the same leg again: a hop or a stutter
     assert touchdown(0, 90) == 0.0  # a repeat breaks the rhythm: start again
     assert touchdown(1, 120) == pytest.approx(1 - 15 / 30)
-    env.reset(seed=0)
+    term.reset()
     assert touchdown(1, 5) == 0.0  # reset forgets the last touchdown
 
 
@@ -247,19 +247,19 @@ def test_humanlike_weights_are_the_documented_defaults():
     assert resolve_reward("proposed").weights["foot_strike"] == 0.0
 
 
-def test_swing_unevenness_known_answer(make_walker):
+def test_swing_unevenness_known_answer():
     from planargait.gait.events import LegEvent
+    from planargait.sim.config import WalkerConfig
+    from planargait.sim.reward_terms import SwingRhythm
 
-    env = make_walker(reward="humanlike", reward_weights={"swing_rhythm": 10.0})
-    env.reset(seed=0)
+    term = SwingRhythm(10.0, WalkerConfig(), "rad")
 
     def event(kind, leg, when, delay=2):
-        env._step_index = when + delay
         e = LegEvent(leg, kind, "heel" if kind == "touchdown" else "toe", delay, 0.0, 0.1)
         if kind == "liftoff":
-            env._liftoff_step[leg] = when
+            term.liftoff_step[leg] = when
             return None
-        return env._swing_unevenness(e)
+        return term.unevenness(e, when + delay)
 
     assert event("touchdown", 0, 5) == 0.0  # no liftoff seen yet
     event("liftoff", 1, 10)
@@ -268,8 +268,8 @@ def test_swing_unevenness_known_answer(make_walker):
     assert event("touchdown", 0, 40) == pytest.approx(1 - 5 / 20)  # a 5-step shuffle
     event("liftoff", 1, 45)
     assert event("touchdown", 1, 65) == pytest.approx(1 - 5 / 20)
-    env.reset(seed=0)
-    assert env._liftoff_step == [-1, -1] and env._swing_steps == [0, 0]
+    term.reset()
+    assert term.liftoff_step == [-1, -1] and term.swing_steps == [0, 0]
 
 
 def test_double_support_past_the_limit_costs_instead_of_paying(make_walker):
@@ -368,3 +368,45 @@ def test_plane_normal_pays_per_complete_cycle_the_angle_from_the_human_normal(ma
     basis = np.linalg.svd(np.eye(3) - np.outer(human, human))[0][:, :2]
     loop = rng.normal(size=(200, 2)) @ basis.T * 20.0
     assert angle_between_normals_deg(pca(loop).u3, human) == pytest.approx(0.0, abs=1e-6)
+
+
+def test_every_term_is_its_registry_class_and_resets_to_a_fresh_state(make_walker):
+    """Replaying one walked episode's step inputs: each term's class gives the env's info value, a reset
+    instance gives the same values again, and a fresh one the same as well."""
+    import dataclasses
+
+    from planargait.learn.policy import load_policy
+    from planargait.learn.shipped import resolve_policy_source
+    from planargait.sim.reward_terms import TermCompute
+    from planargait.sim.rewards import TERMS
+
+    weights = dict.fromkeys(TERM_NAMES, 1.0)
+    env = make_walker(reward="humanlike", reward_weights=weights, target_speed_mps=1.3, max_double_support_s=0.25)
+    assert [type(term) for term in env._terms] == [term.compute for term in TERMS]
+    inputs, infos = [], []
+
+    class Recorder(TermCompute):
+        def __call__(self, step):
+            inputs.append(dataclasses.replace(step, elevation_deg=step.elevation_deg.copy(), scores=[]))
+            return 0.0
+
+    env._terms.append(Recorder(0.0, env.config, "rad"))
+    env._term_keys.append("recorded")
+    policy = load_policy(resolve_policy_source("humanlike-ppo"))
+    obs, _ = env.reset(seed=0)
+    for _ in range(400):
+        obs, _, terminated, truncated, info = env.step(policy.act(obs, deterministic=True))
+        infos.append(info)
+        if terminated or truncated:
+            break
+    assert len(inputs) == len(infos) >= 300
+    for term in TERMS:
+        fresh = term.compute(1.0, env.config, "rad")
+        fresh.name = term.name
+        first = [fresh(dataclasses.replace(s, scores=[])) for s in inputs]
+        fresh.reset()
+        again = [fresh(dataclasses.replace(s, scores=[])) for s in inputs]
+        assert first == pytest.approx([i[f"reward_{term.name}"] for i in infos], abs=1e-12), term.name
+        assert again == first, f"{term.name}: reset does not restore the fresh state"
+    paid = {term.name for term in TERMS if any(i[f"reward_{term.name}"] != 0.0 for i in infos)}
+    assert {"planar", "pv3", "plane_normal", "step_rhythm", "swing_rhythm", "support", "heel_bonus"} <= paid

@@ -13,6 +13,7 @@ import dataclasses
 import io
 import json
 from dataclasses import dataclass
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -124,11 +125,15 @@ def _maybe_render(env, step: int, render_steps, frames: dict) -> None:
         frames[step] = env.render()
 
 
-def evaluate(policy_or_run: str | Path, out: str | Path | None = None, episodes: int = 5, seed: int = 0,
-             preset: str | None = None, video: bool = False, figures: bool = True,
-             human_loop: bool = False, progress=None, video_every: int = 2,
-             video_size: tuple[int, int] = (480, 360), backend: str | None = None) -> Evaluation:
-    """Evaluate a policy (file, run folder or checkpoint) and write the results into ``out``."""
+def evaluate_policy(policy_or_run: str | Path, out: str | Path | None = None, episodes: int = 5, seed: int = 0,
+                    preset: str | None = None, progress=None, backend: str | None = None,
+                    extras: Callable[[Evaluation, Path, Path | None], Any] | None = None) -> Evaluation:
+    """Evaluate a policy (file, run folder or checkpoint) and write the numbers into ``out``.
+
+    ``extras(evaluation, staging_folder, run_folder)`` adds files (figures, videos) before the
+    folder moves into place, so a failure there leaves nothing half-written either.
+    :func:`planargait.pipelines.evaluate` passes the figures.
+    """
     if episodes < 1:
         raise InputError(f"--episodes must be >= 1, got {episodes}")
     from planargait.learn.shipped import resolve_policy_source
@@ -166,12 +171,8 @@ def evaluate(policy_or_run: str | Path, out: str | Path | None = None, episodes:
                 "episodes": episodes, "seed": seed, "config": config.to_dict()}
         atomic_write_text(staging / EVALUATION_FILE, json.dumps(meta, indent=2) + "\n")
         evaluation = Evaluation(out, policy, config, results, summary)
-        if figures or video:
-            from planargait.report.evaluation_figures import write_evaluation_figures
-
-            write_evaluation_figures(evaluation, staging, source_run=_run_of(source), video=video,
-                                     figures=figures, human_loop=human_loop, video_every=video_every,
-                                     video_size=video_size)
+        if extras is not None:
+            extras(evaluation, staging, _run_of(source))
     return evaluation
 
 

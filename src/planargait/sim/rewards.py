@@ -29,45 +29,50 @@ from dataclasses import dataclass, field
 
 from planargait.errors import InputError, unknown_name
 from planargait.gait.plane import ANGLE_UNITS
+from planargait.sim import reward_terms as t
 
 
 @dataclass(frozen=True)
 class RewardTerm:
-    """One reward term: its name, default weight, and what it pays (one line, deg and s as named)."""
+    """One reward term: its name, default weight, what it pays (one line, deg and s as named), and the
+    class that computes it (:mod:`planargait.sim.reward_terms`: its state, reset and per-step value)."""
 
     name: str
     default_weight: float
     doc: str
+    compute: type[t.TermCompute]
 
 
 TERMS: tuple[RewardTerm, ...] = (
-    RewardTerm("alive", 1.0, "+w if torso z > healthy_z and abs(pitch) < healthy_pitch, else -w"),
+    RewardTerm("alive", 1.0, "+w if torso z > healthy_z and abs(pitch) < healthy_pitch, else -w", t.Alive),
     RewardTerm("progress", 121.2, "w x (p_{t-1} - p_t), p = distance body -> walk target (Gymperium's; body: mean "
-                                  "x, y of the links); with target_speed_mps: w x min(d, 2 v dt - d) (w = 2/dt)"),
-    RewardTerm("joint", 0.1, "-w x number of joints with abs(scaled position) > joint_limit_threshold"),
+                                  "x, y of the links); with target_speed_mps: w x min(d, 2 v dt - d) (w = 2/dt)",
+               t.Progress),
+    RewardTerm("joint", 0.1, "-w x number of joints with abs(scaled position) > joint_limit_threshold", t.JointLimit),
     RewardTerm("planar", 3.0, "per leg, at its heel strike: fit foot = A thigh + B shank + C on the angles since its "
                               "last heel strike (>= planar_min_samples), pay w(1 - eps/2) if eps < 1, w/(2 eps) "
-                              "otherwise; eps in planar_unit^2 (k_planar = w)"),
-    RewardTerm("electricity", 2.0, "-w x mean abs(a_i x 0.1 w_i), a clipped action, w joint speed"),
-    RewardTerm("torque", 0.1, "-w x mean a_i^2"),
-    RewardTerm("heel_bonus", 3.0, "+w per heel strike, planarity not looked at (the ablation's control)"),
+                              "otherwise; eps in planar_unit^2 (k_planar = w)", t.Planar),
+    RewardTerm("electricity", 2.0, "-w x mean abs(a_i x 0.1 w_i), a clipped action, w joint speed", t.Electricity),
+    RewardTerm("torque", 0.1, "-w x mean a_i^2", t.Torque),
+    RewardTerm("heel_bonus", 3.0, "+w per heel strike, planarity not looked at (the ablation's control)", t.HeelBonus),
     RewardTerm("pv3", 3.0, "per leg, per complete cycle (heel strike to heel strike): w x (1 - PV3/100), PV3 from "
-                           "PCA of the cycle's angles"),
-    RewardTerm("foot_strike", 10.0, "-w per touchdown that is not a heel strike (flat, toe, mid)"),
-    RewardTerm("toe_off", 5.0, "-w per liftoff that is not from the toes"),
+                           "PCA of the cycle's angles", t.PlaneVariance),
+    RewardTerm("foot_strike", 10.0, "-w per touchdown that is not a heel strike (flat, toe, mid)", t.FootStrike),
+    RewardTerm("toe_off", 5.0, "-w per liftoff that is not from the toes", t.ToeOff),
     RewardTerm("step_rhythm", 10.0, "per touchdown after one of the other leg: -w x (1 - min(T, T')/max(T, T')), T "
                                     "this step's time, T' the previous one's; -w when the same leg touches down "
-                                    "twice in a row"),
+                                    "twice in a row", t.StepRhythm),
     RewardTerm("support", 0.5, "w x (feet in raw contact - 1): -w in flight, +w in double support (with "
-                               "max_double_support_s: -w once double support lasts longer)"),
+                               "max_double_support_s: -w once double support lasts longer)", t.Support),
     RewardTerm("swing_rhythm", 10.0, "per touchdown: -w x (1 - min(S, S')/max(S, S')), S this leg's swing time "
-                                     "(liftoff to touchdown), S' the other leg's last: catches a leg that shuffles"),
+                                     "(liftoff to touchdown), S' the other leg's last: catches a leg that shuffles",
+               t.SwingRhythm),
     RewardTerm("knee_range", 2.0, "-w x mean over legs of max(0, knee - knee_free_deg)/(140 - knee_free_deg), knee "
-                                  "= thigh - shank elevation"),
+                                  "= thigh - shank elevation", t.KneeRange),
     RewardTerm("plane_normal", 3.0, "per leg, per complete cycle: -w x angle(u3, human u3)/90, u3 the normal of "
-                                    "the cycle's PCA plane, the human's from the bundled trials (deg)"),
+                                    "the cycle's PCA plane, the human's from the bundled trials (deg)", t.PlaneNormal),
     RewardTerm("torso_lean", 2.0, "-w x max(0, abs(pitch) - torso_free_deg)/(57.3 - torso_free_deg), pitch in deg "
-                                  "(57.3 = the alive test's 1 rad)"),
+                                  "(57.3 = the alive test's 1 rad)", t.TorsoLean),
 )
 TERM_NAMES = tuple(term.name for term in TERMS)
 DEFAULT_WEIGHTS = {term.name: term.default_weight for term in TERMS}
@@ -119,6 +124,18 @@ class RewardConfig:
 
     def active(self, term: str) -> bool:
         return self.weights.get(term, 0.0) != 0.0
+
+
+def build_terms(reward: RewardConfig, config) -> list[t.TermCompute]:
+    """One computing instance per term whose weight is not 0, in registry order (``config``: a WalkerConfig)."""
+    built = []
+    for term in TERMS:
+        weight = reward.weights[term.name]
+        if weight != 0.0:
+            instance = term.compute(weight, config, reward.planar_unit)
+            instance.name = term.name
+            built.append(instance)
+    return built
 
 
 def resolve_reward(

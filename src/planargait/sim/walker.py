@@ -13,11 +13,11 @@ import numpy as np
 from gymnasium import spaces
 
 from planargait.errors import InputError, unknown_name
-from planargait.gait.accumulator import PlanarAccumulator
 from planargait.gait.events import StreamingContactEvents
 from planargait.sim import robot
-from planargait.sim.config import KNEE_LIMIT_DEG, WalkerConfig, walker_setting_names
-from planargait.sim.rewards import TERM_NAMES, resolve_reward, term_table
+from planargait.sim.config import WalkerConfig, walker_setting_names
+from planargait.sim.reward_terms import StepInput
+from planargait.sim.rewards import TERM_NAMES, build_terms, resolve_reward, term_table
 from planargait.sim.sensing import Sensing
 
 RESET_OPTIONS = ("qpos", "qvel")
@@ -85,7 +85,8 @@ class WalkerEnv(gym.Env):
     foot_strike, toe_off, step_rhythm and support are not the paper's; the
     ``humanlike`` preset (proposed plus these four) asks for the gait events
     directly, pair it with ``target_speed_mps``. The table is generated from
-    :data:`planargait.sim.rewards.TERMS`.
+    :data:`planargait.sim.rewards.TERMS`, which pairs each term with the class in
+    :mod:`planargait.sim.reward_terms` that computes it (its state, reset and value per step).
     The event terms are penalties only: a first version that also paid +w per heel
     strike, toe off and even step was farmed by stepping in place every 0.15 s.
 
@@ -121,8 +122,8 @@ class WalkerEnv(gym.Env):
     registered ``TimeLimit``.
 
     ## Info
-    Per step (and at reset, without the reward terms): ``reward_<term>`` for all
-    eight terms; ``elevation_deg`` (2, 3) thigh, shank, foot elevation angles (deg,
+    Per step (and at reset, without the reward terms): ``reward_<term>`` for every
+    term in the registry (0.0 when off); ``elevation_deg`` (2, 3) thigh, shank, foot elevation angles (deg,
     SPEC 2.1) from ``points`` (2, 5, 3) hip, knee, ankle (joint frames), heel and toe
     (the foot capsule's two ends: heel at the ankle, toe 0.2 m along the foot);
     ``contact`` (2,) bool raw foot-ground contact; ``contact_s_min``/``contact_s_max``
@@ -230,26 +231,10 @@ class WalkerEnv(gym.Env):
         self.torque_limits = self.power * np.array(self.power_coefs + self.power_coefs)
         self._torque_limit_list = self.torque_limits.tolist()
 
-        weights = self.reward_config.weights
         self.reward_names = TERM_NAMES
-        self._w = dict(weights)
-        self._planar_acc = None
-        # Terms scored on complete cycles only: (name, accumulator, which legs have closed a first cycle).
-        self._cycle_terms: list[tuple[str, PlanarAccumulator, np.ndarray]] = []
-        if weights["planar"] != 0.0:
-            self._planar_acc = PlanarAccumulator(
-                measure="eps", unit=self.reward_config.planar_unit, k_planar=weights["planar"],
-                min_samples=self.planar_min_samples,
-            )
-        if weights["pv3"] != 0.0:
-            self._cycle_terms.append(("pv3", PlanarAccumulator(
-                measure="pv3", k_planar=weights["pv3"], min_samples=self.planar_min_samples), np.zeros(2, dtype=bool)))
-        if weights["plane_normal"] != 0.0:
-            from planargait.gait.reference import human_kinematic_reference
-
-            self._cycle_terms.append(("plane_normal", PlanarAccumulator(
-                measure="u3", k_planar=weights["plane_normal"], min_samples=self.planar_min_samples,
-                reference_u3=human_kinematic_reference().u3), np.zeros(2, dtype=bool)))
+        self._w = dict(self.reward_config.weights)
+        self._terms = build_terms(self.reward_config, config)
+        self._term_keys = [f"reward_{term.name}" for term in self._terms]
         self._events = StreamingContactEvents(n_legs=2, min_hold_steps=self.min_hold_steps)
 
         self._physics = None
@@ -258,12 +243,6 @@ class WalkerEnv(gym.Env):
         self._initial_z = 0.0
         self._potential = 0.0
         self._step_index = 0
-        # (leg, control step, duration of the step it ended in steps) of the last
-        # touchdown; leg -1 before the first one.
-        self._last_touchdown = (-1, 0, 0)
-        self._liftoff_step = [-1, -1]  # control step of each leg's last liftoff (-1: none yet)
-        self._swing_steps = [0, 0]  # duration of each leg's last swing (0: none yet)
-        self._double_support_steps = 0
 
     # ----------------------------------------------------------------- properties
     @property
@@ -430,16 +409,9 @@ class WalkerEnv(gym.Env):
             qvel = np.zeros(9)
         self._physics.place(qpos, qvel, fresh=True)
         self._events.reset()
-        if self._planar_acc is not None:
-            self._planar_acc.reset()
-        for _, accumulator, seen in self._cycle_terms:
-            accumulator.reset()
-            seen[:] = False
+        for term in self._terms:
+            term.reset()
         self._step_index = 0
-        self._last_touchdown = (-1, 0, 0)
-        self._liftoff_step = [-1, -1]
-        self._swing_steps = [0, 0]
-        self._double_support_steps = 0
         sense = self._read(forward_kinematics=True)
         self._initial_z = sense.torso_xyz[2]
         sense.torques = np.zeros(6)
@@ -496,110 +468,32 @@ class WalkerEnv(gym.Env):
         sense = self._read(forward_kinematics=False)
         sense.torques = torques
         obs, dist, n_joint, finite = self._observe(sense)
-        w = self._w
         terms = dict.fromkeys(_REWARD_KEYS, 0.0)
-        scores = []
-        events = ()
         if not finite:
             sense.elevation = np.full((2, 3), np.nan)
-            terms["reward_alive"] = -w["alive"]
+            terms["reward_alive"] = -self._w["alive"]
             self._sense = sense
             info = self._info(sense, blowup=True)
             info.update(terms)
-            return obs, -w["alive"], True, False, info
+            return obs, -self._w["alive"], True, False, info
 
-        elevation = sense.elevation
-        tz = sense.torso_xyz[2]
         pitch = sense.rpy[1]
-        healthy = tz > self.healthy_z and abs(pitch) < self.healthy_pitch
-        terms["reward_alive"] = w["alive"] if healthy else -w["alive"]
-        advance = self._potential - dist
-        if self.target_speed_mps is not None:
-            cap = self.target_speed_mps * self.dt
-            advance = min(advance, 2.0 * cap - advance)
-        terms["reward_progress"] = w["progress"] * advance
+        healthy = sense.torso_xyz[2] > self.healthy_z and abs(pitch) < self.healthy_pitch
+        advance_m = self._potential - dist
         self._potential = dist
-        terms["reward_joint"] = -w["joint"] * n_joint
-        if w["electricity"] != 0.0 or w["torque"] != 0.0:
-            power = sum(abs(x * 0.1 * speed) for x, speed in zip(actions, sense.qd))
-            terms["reward_electricity"] = -w["electricity"] * power / 6.0
-            terms["reward_torque"] = -w["torque"] * sum(x * x for x in actions) / 6.0
-        if w["knee_range"] != 0.0:
-            excess = sum(max(0.0, elevation[leg, 0] - elevation[leg, 1] - self.knee_free_deg) for leg in (0, 1))
-            terms["reward_knee_range"] = -w["knee_range"] * float(excess) / (2.0 * (KNEE_LIMIT_DEG - self.knee_free_deg))
-        if w["torso_lean"] != 0.0:
-            lean_limit = math.degrees(self.healthy_pitch)
-            lean = max(0.0, abs(math.degrees(pitch)) - self.torso_free_deg)
-            terms["reward_torso_lean"] = -w["torso_lean"] * min(lean, lean_limit) / (lean_limit - self.torso_free_deg)
-
         self._step_index += 1
-        if w["support"] != 0.0:
-            feet = sum(map(bool, sense.contact))
-            self._double_support_steps = self._double_support_steps + 1 if feet == 2 else 0
-            if self.max_double_support_s is not None and self._double_support_steps * self.dt > self.max_double_support_s:
-                feet = 0
-            terms["reward_support"] = w["support"] * (feet - 1)
         events = self._events.update(sense.contact, sense.s_min, sense.s_max)
-        planar = self._planar_acc
-        for event in events:
-            # Penalties only: a bonus per event would pay for many short steps.
-            if event.kind == "liftoff":
-                terms["reward_toe_off"] -= 0.0 if event.toe_off else w["toe_off"]
-                self._liftoff_step[event.leg] = self._step_index - event.delay_steps
-                continue
-            terms["reward_foot_strike"] -= 0.0 if event.heel_strike else w["foot_strike"]
-            terms["reward_step_rhythm"] -= w["step_rhythm"] * self._step_unevenness(event)
-            terms["reward_swing_rhythm"] -= w["swing_rhythm"] * self._swing_unevenness(event)
-            if not event.heel_strike:
-                continue
-            terms["reward_heel_bonus"] += w["heel_bonus"]
-            if planar is not None:
-                score = planar.close_cycle(event.leg, keep_last=event.delay_steps)
-                terms["reward_planar"] += score.reward
-                scores.append(("planar", event.leg, score))
-            # Terms of complete cycles only: the buffer before a leg's first heel strike is not scored.
-            for name, accumulator, seen in self._cycle_terms:
-                score = accumulator.close_cycle(event.leg, keep_last=event.delay_steps)
-                if seen[event.leg]:
-                    terms[f"reward_{name}"] += score.reward
-                    scores.append((name, event.leg, score))
-                seen[event.leg] = True
-        if planar is not None:
-            planar.append(elevation)
-        for _, accumulator, _ in self._cycle_terms:
-            accumulator.append(elevation)
+        step = StepInput(self._step_index, actions, sense.qd, sense.elevation, pitch, healthy, advance_m, n_joint,
+                         sense.contact, events)
+        for key, term in zip(self._term_keys, self._terms):
+            terms[key] = term(step)
 
         reward = float(sum(terms.values()))
         terminated = self.terminate_when_unhealthy and not healthy
         self._sense = sense
-        info = self._info(sense, events, scores)
+        info = self._info(sense, events, step.scores)
         info.update(terms)
         return obs, reward, terminated, False, info
-
-    def _swing_unevenness(self, touchdown) -> float:
-        """1 - min(S, S')/max(S, S'): this leg's swing time S against the other leg's last, S'."""
-        leg = touchdown.leg
-        if self._liftoff_step[leg] < 0:
-            return 0.0
-        swing = self._step_index - touchdown.delay_steps - self._liftoff_step[leg]
-        self._swing_steps[leg] = swing
-        other = self._swing_steps[1 - leg]
-        if swing <= 0 or other <= 0:
-            return 0.0
-        return 1.0 - min(swing, other) / max(swing, other)
-
-    def _step_unevenness(self, touchdown) -> float:
-        """1 - min(T, T')/max(T, T') of alternate steps T, T'; 1 for a repeated leg; 0 before two steps."""
-        when = self._step_index - touchdown.delay_steps
-        last_leg, last_when, last_step = self._last_touchdown
-        if last_leg < 0 or last_leg == touchdown.leg:
-            self._last_touchdown = (touchdown.leg, when, 0)
-            return 0.0 if last_leg < 0 else 1.0
-        step = when - last_when
-        self._last_touchdown = (touchdown.leg, when, step)
-        if last_step <= 0 or step <= 0:
-            return 0.0
-        return 1.0 - min(step, last_step) / max(step, last_step)
 
     # ------------------------------------------------------------------ render
     def render(self):

@@ -58,7 +58,7 @@ def run_trial(tune_config: dict[str, Any]) -> dict[str, Any]:
     """Train, evaluate and report one trial (runs in a Ray worker)."""
     import torch
 
-    from planargait.evaluate import evaluate
+    from planargait.pipelines import evaluate
     from planargait.learn.config import config_from_dict
     from planargait.learn.trainer import train
 

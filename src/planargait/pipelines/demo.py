@@ -39,8 +39,8 @@ def demo_walkers() -> list[str]:
 
 
 def run_demo(out: Path, video: bool = True, progress=print) -> DemoResult:
-    from planargait.evaluate import evaluate
-    from planargait.report.analysis import analyze
+    from planargait.pipelines.analysis import analyze
+    from planargait.pipelines.evaluation import evaluate
     from planargait.report.document import write_report
 
     walkers = demo_walkers()

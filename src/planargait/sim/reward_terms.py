@@ -1,0 +1,270 @@
+"""How each reward term is computed: one class per term, with its own state and reset.
+
+:data:`planargait.sim.rewards.TERMS` pairs each class with the term's name, default
+weight and doc. :class:`~planargait.sim.walker.WalkerEnv` builds one instance per term
+whose weight is not 0, resets them with the episode, and calls each once per control
+step with the step's :class:`StepInput`; the call returns the weighted value, which
+is ``info["reward_<name>"]``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from planargait.gait.accumulator import PlanarAccumulator
+from planargait.sim.config import KNEE_LIMIT_DEG, WalkerConfig
+
+
+@dataclass(slots=True)
+class StepInput:
+    """What the terms read in one control step (after the physics step, before the next action)."""
+
+    step_index: int  # control steps since reset, this one included
+    actions: Sequence[float]  # clipped to [-1, 1]
+    joint_speeds: Sequence[float]  # rad/s, leg order
+    elevation_deg: np.ndarray  # (2, 3): thigh, shank, foot per leg
+    pitch_rad: float
+    healthy: bool
+    advance_m: float  # distance to the walk target, last step's minus this one's
+    joints_at_limit: int
+    contact: Sequence[bool]  # raw, per leg
+    events: tuple  # LegEvent confirmed this step
+    scores: list[tuple[str, int, Any]] = field(default_factory=list)  # cycle terms add (name, leg, CycleScore)
+
+
+class TermCompute:
+    """One term's computation: ``term(step) -> weighted value``; ``reset()`` at each episode start.
+
+    ``name`` is the registry's (:func:`planargait.sim.rewards.build_terms` sets it); cycle terms
+    label their scores with it.
+    """
+
+    name = ""
+
+    def __init__(self, weight: float, config: WalkerConfig, planar_unit: str) -> None:
+        self.weight = float(weight)
+
+    def reset(self) -> None:
+        pass
+
+    def __call__(self, step: StepInput) -> float:
+        raise NotImplementedError
+
+
+class Alive(TermCompute):
+    def __call__(self, step: StepInput) -> float:
+        return self.weight if step.healthy else -self.weight
+
+
+class Progress(TermCompute):
+    def __init__(self, weight: float, config: WalkerConfig, planar_unit: str) -> None:
+        super().__init__(weight, config, planar_unit)
+        self.cap_m = None if config.target_speed_mps is None else config.target_speed_mps * config.control_dt
+
+    def __call__(self, step: StepInput) -> float:
+        advance = step.advance_m
+        if self.cap_m is not None:
+            # Pays most at the target speed and less either side: faster is not better.
+            advance = min(advance, 2.0 * self.cap_m - advance)
+        return self.weight * advance
+
+
+class JointLimit(TermCompute):
+    def __call__(self, step: StepInput) -> float:
+        return -self.weight * step.joints_at_limit
+
+
+class Electricity(TermCompute):
+    def __call__(self, step: StepInput) -> float:
+        power = sum(abs(x * 0.1 * speed) for x, speed in zip(step.actions, step.joint_speeds))
+        return -self.weight * power / 6.0
+
+
+class Torque(TermCompute):
+    def __call__(self, step: StepInput) -> float:
+        return -self.weight * sum(x * x for x in step.actions) / 6.0
+
+
+class KneeRange(TermCompute):
+    def __init__(self, weight: float, config: WalkerConfig, planar_unit: str) -> None:
+        super().__init__(weight, config, planar_unit)
+        self.free_deg = float(config.knee_free_deg)
+
+    def __call__(self, step: StepInput) -> float:
+        elevation = step.elevation_deg
+        excess = sum(max(0.0, elevation[leg, 0] - elevation[leg, 1] - self.free_deg) for leg in (0, 1))
+        return -self.weight * float(excess) / (2.0 * (KNEE_LIMIT_DEG - self.free_deg))
+
+
+class TorsoLean(TermCompute):
+    def __init__(self, weight: float, config: WalkerConfig, planar_unit: str) -> None:
+        super().__init__(weight, config, planar_unit)
+        self.free_deg = float(config.torso_free_deg)
+        self.limit_deg = math.degrees(config.healthy_pitch)
+
+    def __call__(self, step: StepInput) -> float:
+        lean = max(0.0, abs(math.degrees(step.pitch_rad)) - self.free_deg)
+        return -self.weight * min(lean, self.limit_deg) / (self.limit_deg - self.free_deg)
+
+
+class Support(TermCompute):
+    def __init__(self, weight: float, config: WalkerConfig, planar_unit: str) -> None:
+        super().__init__(weight, config, planar_unit)
+        self.dt = float(config.control_dt)
+        self.max_double_support_s = config.max_double_support_s
+        self.double_support_steps = 0
+
+    def reset(self) -> None:
+        self.double_support_steps = 0
+
+    def __call__(self, step: StepInput) -> float:
+        feet = sum(map(bool, step.contact))
+        self.double_support_steps = self.double_support_steps + 1 if feet == 2 else 0
+        if self.max_double_support_s is not None and self.double_support_steps * self.dt > self.max_double_support_s:
+            feet = 0
+        return self.weight * (feet - 1)
+
+
+class FootStrike(TermCompute):
+    def __call__(self, step: StepInput) -> float:
+        # Penalties only: a bonus per event would pay for many short steps.
+        return -self.weight * sum(1 for e in step.events if e.kind == "touchdown" and not e.heel_strike)
+
+
+class ToeOff(TermCompute):
+    def __call__(self, step: StepInput) -> float:
+        return -self.weight * sum(1 for e in step.events if e.kind == "liftoff" and not e.toe_off)
+
+
+class HeelBonus(TermCompute):
+    def __call__(self, step: StepInput) -> float:
+        return self.weight * sum(1 for e in step.events if e.kind == "touchdown" and e.heel_strike)
+
+
+class StepRhythm(TermCompute):
+    def __init__(self, weight: float, config: WalkerConfig, planar_unit: str) -> None:
+        super().__init__(weight, config, planar_unit)
+        self.reset()
+
+    def reset(self) -> None:
+        # (leg, control step, duration of the step it ended) of the last touchdown; leg -1 before the first.
+        self.last_touchdown = (-1, 0, 0)
+
+    def __call__(self, step: StepInput) -> float:
+        total = 0.0
+        for event in step.events:
+            if event.kind == "touchdown":
+                total -= self.weight * self.unevenness(event, step.step_index)
+        return total
+
+    def unevenness(self, touchdown, step_index: int) -> float:
+        """1 - min(T, T')/max(T, T') of alternate steps T, T'; 1 for a repeated leg; 0 before two steps."""
+        when = step_index - touchdown.delay_steps
+        last_leg, last_when, last_step = self.last_touchdown
+        if last_leg < 0 or last_leg == touchdown.leg:
+            self.last_touchdown = (touchdown.leg, when, 0)
+            return 0.0 if last_leg < 0 else 1.0
+        length = when - last_when
+        self.last_touchdown = (touchdown.leg, when, length)
+        if last_step <= 0 or length <= 0:
+            return 0.0
+        return 1.0 - min(length, last_step) / max(length, last_step)
+
+
+class SwingRhythm(TermCompute):
+    def __init__(self, weight: float, config: WalkerConfig, planar_unit: str) -> None:
+        super().__init__(weight, config, planar_unit)
+        self.reset()
+
+    def reset(self) -> None:
+        self.liftoff_step = [-1, -1]  # control step of each leg's last liftoff (-1: none yet)
+        self.swing_steps = [0, 0]  # duration of each leg's last swing (0: none yet)
+
+    def __call__(self, step: StepInput) -> float:
+        total = 0.0
+        for event in step.events:
+            if event.kind == "liftoff":
+                self.liftoff_step[event.leg] = step.step_index - event.delay_steps
+            else:
+                total -= self.weight * self.unevenness(event, step.step_index)
+        return total
+
+    def unevenness(self, touchdown, step_index: int) -> float:
+        """1 - min(S, S')/max(S, S'): this leg's swing time S against the other leg's last, S'."""
+        leg = touchdown.leg
+        if self.liftoff_step[leg] < 0:
+            return 0.0
+        swing = step_index - touchdown.delay_steps - self.liftoff_step[leg]
+        self.swing_steps[leg] = swing
+        other = self.swing_steps[1 - leg]
+        if swing <= 0 or other <= 0:
+            return 0.0
+        return 1.0 - min(swing, other) / max(swing, other)
+
+
+class Planar(TermCompute):
+    """The paper's term: scored at each heel strike on the angles since that leg's last one."""
+
+    def __init__(self, weight: float, config: WalkerConfig, planar_unit: str) -> None:
+        super().__init__(weight, config, planar_unit)
+        self.accumulator = PlanarAccumulator(measure="eps", unit=planar_unit, k_planar=weight,
+                                             min_samples=int(config.planar_min_samples))
+
+    def reset(self) -> None:
+        self.accumulator.reset()
+
+    def __call__(self, step: StepInput) -> float:
+        total = 0.0
+        for event in step.events:
+            if event.kind == "touchdown" and event.heel_strike:
+                score = self.accumulator.close_cycle(event.leg, keep_last=event.delay_steps)
+                total += score.reward
+                step.scores.append((self.name, event.leg, score))
+        self.accumulator.append(step.elevation_deg)
+        return total
+
+
+class CycleTerm(TermCompute):
+    """A term of complete cycles only: the buffer before a leg's first heel strike is not scored."""
+
+    def __init__(self, weight: float, config: WalkerConfig, planar_unit: str) -> None:
+        super().__init__(weight, config, planar_unit)
+        self.accumulator = self.make_accumulator(weight, int(config.planar_min_samples))
+        self.seen = [False, False]
+
+    def make_accumulator(self, weight: float, min_samples: int) -> PlanarAccumulator:
+        raise NotImplementedError
+
+    def reset(self) -> None:
+        self.accumulator.reset()
+        self.seen = [False, False]
+
+    def __call__(self, step: StepInput) -> float:
+        total = 0.0
+        for event in step.events:
+            if event.kind == "touchdown" and event.heel_strike:
+                score = self.accumulator.close_cycle(event.leg, keep_last=event.delay_steps)
+                if self.seen[event.leg]:
+                    total += score.reward
+                    step.scores.append((self.name, event.leg, score))
+                self.seen[event.leg] = True
+        self.accumulator.append(step.elevation_deg)
+        return total
+
+
+class PlaneVariance(CycleTerm):
+    def make_accumulator(self, weight: float, min_samples: int) -> PlanarAccumulator:
+        return PlanarAccumulator(measure="pv3", k_planar=weight, min_samples=min_samples)
+
+
+class PlaneNormal(CycleTerm):
+    def make_accumulator(self, weight: float, min_samples: int) -> PlanarAccumulator:
+        from planargait.gait.reference import human_kinematic_reference
+
+        return PlanarAccumulator(measure="u3", k_planar=weight, min_samples=min_samples,
+                                 reference_u3=human_kinematic_reference().u3)
