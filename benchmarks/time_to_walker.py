@@ -31,7 +31,8 @@ from common import random_limit_steps_per_s
 from planargait.pipelines import evaluate
 from planargait.evaluate.targets import HUMANLIKE_WALK_TARGETS, unmet_targets
 from planargait.learn import TrainConfig
-from planargait.learn.runs import RunDir, checkpoint_step
+from planargait.layout import checkpoint_step
+from planargait.learn.runs import RunDir
 
 VALIDATION_SEED = 100
 EPISODES = 5

@@ -18,6 +18,7 @@ import argparse
 from pathlib import Path
 
 from planargait.evaluate.records import write_record
+from planargait.layout import EvaluationLayout, RunLayout
 
 RECORDS = Path(__file__).resolve().parent.parent / "results" / "records"
 
@@ -35,9 +36,8 @@ def main() -> None:
     # The evaluation comes first, so that an interrupted or failed one leaves no partial record.
     evaluation = None
     if not args.no_evaluate:
-        engine = f"{args.backend}-" if args.backend else ""
-        evaluation = args.run / f"evaluation-{engine}{args.seed}-{args.episodes}"
-        if not (evaluation / "gait.json").is_file():
+        evaluation = RunLayout(args.run).named_evaluation(args.seed, args.episodes, args.backend).path
+        if not EvaluationLayout(evaluation).is_evaluation():
             from planargait.pipelines import evaluate
 
             evaluate(args.run, out=evaluation, episodes=args.episodes, seed=args.seed, figures=False,

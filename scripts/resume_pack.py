@@ -22,7 +22,8 @@ import shutil
 import time
 from pathlib import Path
 
-from planargait.learn.runs import RunDir, checkpoint_step
+from planargait.layout import checkpoint_step
+from planargait.learn.runs import RunDir
 
 PACKS = Path(__file__).resolve().parent.parent / "results" / "resume"
 

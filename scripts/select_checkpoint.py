@@ -17,6 +17,7 @@ import sys
 from pathlib import Path
 
 from planargait.atomic import atomic_write_text
+from planargait.layout import RunLayout
 from planargait.learn import artifacts
 from planargait.learn.runs import read_checkpoint
 
@@ -25,13 +26,14 @@ def main(run: Path, checkpoint: Path, out: Path) -> None:
     state = read_checkpoint(checkpoint)
     steps = int(state["counters"]["env_steps"])
     out.mkdir(parents=True, exist_ok=False)
-    artifacts.write_policy(out / artifacts.POLICY_FILE, artifacts.checkpoint_policy_payload(state))
-    shutil.copyfile(run / "config.toml", out / "config.toml")
-    rows = list(csv.reader(io.StringIO((run / "metrics.csv").read_text())))
+    source, target = RunLayout(run), RunLayout(out)
+    artifacts.write_policy(target.policy, artifacts.checkpoint_policy_payload(state))
+    shutil.copyfile(source.config, target.config)
+    rows = list(csv.reader(io.StringIO(source.metrics.read_text())))
     kept = [rows[0]] + [r for r in rows[1:] if r and int(float(r[0])) <= steps]
     buffer = io.StringIO()
     csv.writer(buffer, lineterminator="\n").writerows(kept)
-    atomic_write_text(out / "metrics.csv", buffer.getvalue())
+    atomic_write_text(target.metrics, buffer.getvalue())
     atomic_write_text(out / "selected_from.txt", f"run: {run}\ncheckpoint: {checkpoint.name}\nenv_steps: {steps}\n")
     print(f"{out}: policy of {checkpoint} ({steps} steps of {run})")
 

@@ -16,7 +16,7 @@ import tempfile
 from pathlib import Path
 
 from planargait.pipelines import evaluate
-from planargait.learn.artifacts import POLICY_FILE
+from planargait.layout import CONFIG_FILE, METRICS_FILE, POLICY_FILE
 
 TARGET = Path(__file__).resolve().parent.parent / "src" / "planargait" / "data" / "policies"
 
@@ -33,7 +33,7 @@ def main() -> None:
         staging = TARGET / f".{args.name}.staging"
         shutil.rmtree(staging, ignore_errors=True)
         staging.mkdir(parents=True)
-        for name in (POLICY_FILE, "config.toml", "metrics.csv"):
+        for name in (POLICY_FILE, CONFIG_FILE, METRICS_FILE):
             shutil.copyfile(args.run / name, staging / name)
         for name in ("gait.json", "evaluation.json"):
             data = json.loads((result.out / name).read_text())

@@ -315,7 +315,7 @@ def print_evaluation(result) -> None:
                   title_justify="left")
     table.add_column("measure")
     table.add_column(label, justify="right")
-    for name, cells, _ in metric_rows([ResultView(label, result.out, result.summary)]):
+    for name, cells, _ in metric_rows([ResultView(label, result.out, GaitReport.from_dict(result.summary))]):
         table.add_row(name, cells[0])
     console.print(table)
 

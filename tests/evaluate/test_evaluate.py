@@ -94,3 +94,15 @@ def test_policy_of_another_observation_size_is_refused(tiny_run):
     policy = SimpleNamespace(source="p.pt", obs_dim=17)
     with pytest.raises(InputError, match="expects observations of size 17"):
         check_observation_size(policy, TrainConfig())
+
+
+def test_an_evaluation_writes_the_files_the_layout_names(tiny_run, tmp_path):
+    from planargait.layout import EvaluationLayout
+
+    out = tmp_path / "ev"
+    evaluate(tiny_run, out=out, episodes=2, seed=0, figures=False)
+    layout = EvaluationLayout(out)
+    assert layout.is_evaluation() and layout.episodes_csv.is_file() and layout.meta.is_file()
+    assert all(layout.trajectory(i).is_file() and layout.episode_gait(i).is_file() for i in range(2))
+    assert sorted(p.name for p in out.iterdir()) == ["episode_000", "episode_001", "episodes.csv",
+                                                           "evaluation.json", "gait.json"]

@@ -120,3 +120,42 @@ def test_per_cycle_metrics_equal_the_lu_plane_and_pca():
         assert cycle["samples"] == chunk.shape[0]
         assert cycle["eps_deg2"] == pytest.approx(fit_plane(chunk).eps, rel=1e-8)
         np.testing.assert_allclose(cycle["pv"], pca(chunk).pv, rtol=1e-8, atol=1e-9)
+
+
+def test_a_saved_report_loads_back_the_same(tmp_path):
+    from planargait.gait.report import GaitReport
+
+    report = gait_report(recording_from_trajectory(synthetic_trajectory()))
+    path = report.save(tmp_path / "gait.json")
+    loaded = GaitReport.load(path)
+    assert loaded.to_dict() == report.to_dict()
+    assert loaded.legs["left"].pv == report.legs["left"].pv and loaded.symmetry == report.symmetry
+    assert not {"episodes", "falls", "fall_rate", "spread"} & set(report.to_dict())  # aggregate-only keys
+
+
+def test_an_aggregate_loads_with_its_spread_and_falls(tmp_path):
+    from planargait.evaluate.aggregate import aggregate
+    from planargait.gait.report import GaitReport
+
+    reports = [gait_report(recording_from_trajectory(synthetic_trajectory(off_plane_deg=n, seed=k))).to_dict()
+               for k, n in enumerate((0.0, 2.0, 4.0))]
+    reports[1]["fell"] = True
+    summary = aggregate(reports, source="three")
+    summary["policy"] = {"source": "x"}  # an evaluation's extra keys are left out
+    loaded = GaitReport.from_dict(summary)
+    assert (loaded.episodes, loaded.falls, loaded.fall_rate) == (3, 1, pytest.approx(1 / 3))
+    assert loaded.spread.legs["left"].pv[2] == pytest.approx(summary["spread"]["legs"]["left"]["pv"][2])
+    assert loaded.legs["right"].heel_strike_ratio == summary["legs"]["right"]["heel_strike_ratio"]
+
+
+@pytest.mark.parametrize("text, problem", [("{", "not valid JSON"), ('{"legs": {"left": {}}}', "not a gait report"),
+                                           ("[1, 2]", "not a gait report")])
+def test_a_bad_gait_json_is_one_line_naming_the_problem(tmp_path, text, problem):
+    from planargait.gait.report import GaitReport
+
+    path = tmp_path / "gait.json"
+    path.write_text(text)
+    with pytest.raises(InputError, match=problem):
+        GaitReport.load(path)
+    with pytest.raises(InputError, match="no such file"):
+        GaitReport.load(tmp_path / "missing.json")

@@ -117,7 +117,7 @@ def test_kinematics_figure_draws_both_legs_on_the_human_band():
     from planargait.report.figures import kinematics_figure
 
     recording, report = _data()
-    figure = kinematics_figure(report.to_dict(), human_kinematic_reference(), "synthetic")
+    figure = kinematics_figure(report, human_kinematic_reference(), "synthetic")
     assert [a.get_title() for a in figure.axes] == ["thigh elevation", "shank elevation", "foot elevation",
                                                    "knee flexion (thigh - shank)"]
     for k, axes in enumerate(figure.axes):

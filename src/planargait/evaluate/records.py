@@ -16,6 +16,7 @@ import shutil
 from pathlib import Path
 
 from planargait.atomic import atomic_write_text
+from planargait.layout import EvaluationLayout, RunLayout
 
 MAX_ROWS = 2000
 
@@ -37,7 +38,8 @@ def record_name(prefix: str, trial_id: str) -> str:
 
 
 def is_recorded(target: Path) -> bool:
-    return (target / "evaluation" / "gait.json").is_file() and (target / "config.toml").is_file()
+    record = RunLayout(target)
+    return record.evaluation.gait.is_file() and record.config.is_file()
 
 
 def write_record(run: Path, target: Path, evaluation: Path | None) -> Path:
@@ -45,10 +47,11 @@ def write_record(run: Path, target: Path, evaluation: Path | None) -> Path:
 
     The evaluation's files are written last, so a record with ``evaluation/gait.json``
     is complete (what :func:`is_recorded` checks)."""
+    source, record = RunLayout(run), RunLayout(target)
     target.mkdir(parents=True, exist_ok=True)
-    shutil.copyfile(run / "config.toml", target / "config.toml")
-    metrics = (run / "metrics.csv").read_text()
-    atomic_write_text(target / "metrics.csv", thin_metrics(metrics))
+    shutil.copyfile(source.config, record.config)
+    metrics = source.metrics.read_text()
+    atomic_write_text(record.metrics, thin_metrics(metrics))
     rows = list(csv.DictReader(io.StringIO(metrics)))
     if rows:
         steps, wall = float(rows[-1]["env_steps"]), float(rows[-1]["wall_time_s"])
@@ -57,8 +60,8 @@ def write_record(run: Path, target: Path, evaluation: Path | None) -> Path:
             "env_steps": steps, "wall_time_s": wall,
             "steps_per_s": (steps - first_steps) / max(wall - first_wall, 1e-9)}, indent=2) + "\n")
     if evaluation is not None:
-        (target / "evaluation").mkdir(exist_ok=True)
-        for name in ("episodes.csv", "gait.json"):
-            text = (evaluation / name).read_text()
-            atomic_write_text(target / "evaluation" / name, text)
+        evaluated, kept = EvaluationLayout(evaluation), record.evaluation
+        kept.path.mkdir(exist_ok=True)
+        atomic_write_text(kept.episodes_csv, evaluated.episodes_csv.read_text())
+        atomic_write_text(kept.gait, evaluated.gait.read_text())
     return target

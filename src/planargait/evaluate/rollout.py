@@ -25,12 +25,10 @@ from planargait.errors import InputError
 from planargait.evaluate.aggregate import aggregate
 from planargait.gait.report import GaitReport, gait_report
 from planargait.gait.trajectory import load_trajectory, recording_from_trajectory
+from planargait.layout import EvaluationLayout, RunLayout
 from planargait.learn.config import TrainConfig
 from planargait.learn.policy import LoadedPolicy, load_policy
 from planargait.learn.environments import make_env
-
-EVALUATION_FILE = "evaluation.json"
-
 
 @dataclass
 class EpisodeResult:
@@ -143,19 +141,20 @@ def evaluate_policy(policy_or_run: str | Path, out: str | Path | None = None, ep
     config = evaluation_config(policy, preset, backend)
     check_observation_size(policy, config)
     out = Path(out) if out is not None else default_out(source)
-    with staged_folder(out, replace=True) as staging:
+    final = EvaluationLayout(out)
+    with staged_folder(out, replace=True) as staging_path:
+        staging = EvaluationLayout(staging_path)
         results = []
         for index in range(episodes):
             episode_seed = seed + index
-            folder = staging / f"episode_{index:03d}"
-            folder.mkdir()
-            outcome = run_episode(policy, config, episode_seed, folder / "trajectory.npz")
-            arrays = load_trajectory(folder / "trajectory.npz")
-            recording = recording_from_trajectory(arrays, source=str(out / folder.name / "trajectory.npz"),
+            staging.episode(index).mkdir()
+            outcome = run_episode(policy, config, episode_seed, staging.trajectory(index))
+            arrays = load_trajectory(staging.trajectory(index))
+            recording = recording_from_trajectory(arrays, source=str(final.trajectory(index)),
                                                   min_hold_steps=config.env.min_hold_steps)
             report = gait_report(recording, require_cycles=False)
-            report.save(folder / "gait.json")
-            results.append(EpisodeResult(index, episode_seed, out / folder.name / "trajectory.npz", report,
+            report.save(staging.episode_gait(index))
+            results.append(EpisodeResult(index, episode_seed, final.trajectory(index), report,
                                          outcome["steps"], outcome["terminated"], outcome["return"]))
             if progress:
                 progress(index + 1, episodes)
@@ -165,14 +164,15 @@ def evaluate_policy(policy_or_run: str | Path, out: str | Path | None = None, ep
         summary["engine"] = config.env.backend
         summary["seeds"] = [r.seed for r in results]
         summary["return_mean"] = float(np.mean([r.episode_return for r in results]))
-        atomic_write_text(staging / "gait.json", json.dumps(summary, indent=2, allow_nan=False) + "\n")
-        atomic_write_text(staging / "episodes.csv", _episodes_csv(results))
+        atomic_write_text(staging.gait, json.dumps(summary, indent=2, allow_nan=False) + "\n")
+        atomic_write_text(staging.episodes_csv, _episodes_csv(results))
         meta = {"planargait": __version__, "policy": str(source), "algo": policy.algo, "preset": config.preset,
                 "episodes": episodes, "seed": seed, "config": config.to_dict()}
-        atomic_write_text(staging / EVALUATION_FILE, json.dumps(meta, indent=2) + "\n")
+        atomic_write_text(staging.meta, json.dumps(meta, indent=2) + "\n")
         evaluation = Evaluation(out, policy, config, results, summary)
         if extras is not None:
-            extras(evaluation, staging, _run_of(source))
+            run = RunLayout.of_source(source)
+            extras(evaluation, staging_path, None if run is None else run.path)
     return evaluation
 
 
@@ -180,18 +180,8 @@ def default_out(source: Path) -> Path:
     from planargait.learn.shipped import shipped_root
 
     if source.is_dir() and source.parent != shipped_root():
-        return source / "evaluation"
+        return RunLayout(source).evaluation.path
     return Path.cwd() / f"{source.name if source.is_dir() else source.stem}_evaluation"
-
-
-def _run_of(source: Path) -> Path | None:
-    if source.is_dir() and (source / "config.toml").is_file():
-        return source
-    if source.parent.name == "checkpoints" and (source.parent.parent / "config.toml").is_file():
-        return source.parent.parent
-    if (source.parent / "config.toml").is_file():
-        return source.parent
-    return None
 
 
 def _episodes_csv(results: list[EpisodeResult]) -> str:

@@ -14,9 +14,11 @@ hop of RESULTS.md at 340-420) and a step-time ratio L/R of 0.8-1.25 (human: abou
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
+
+from planargait.gait.report import GaitReport
 
 LEGS = ("left", "right")
 
@@ -25,7 +27,7 @@ LEGS = ("left", "right")
 class Target:
     name: str
     description: str
-    value: Callable[[dict[str, Any]], Any]
+    value: Callable[[GaitReport], Any]
     met: Callable[[Any], bool]
 
 
@@ -37,21 +39,25 @@ class TargetResult:
     met: bool
 
 
-def _per_leg(key: str) -> Callable[[dict[str, Any]], list]:
-    return lambda summary: [summary["legs"][leg].get(key) for leg in LEGS]
+def _per_leg(key: str) -> Callable[[GaitReport], list]:
+    return lambda summary: [getattr(summary.legs[leg], key) for leg in LEGS]
 
 
 def _both(test: Callable[[float], bool]) -> Callable[[list], bool]:
     return lambda values: all(v is not None and test(float(v)) for v in values)
 
 
-def _pv3(summary: dict[str, Any]) -> list:
-    return [(summary["legs"][leg].get("pv") or [None, None, None])[2] for leg in LEGS]
+def _pv3(summary: GaitReport) -> list:
+    return [(summary.legs[leg].pv or [None, None, None])[2] for leg in LEGS]
 
 
-def _pv1_diff(summary: dict[str, Any]):
-    diff = summary.get("symmetry", {}).get("pv1_diff")
+def _pv1_diff(summary: GaitReport):
+    diff = summary.symmetry.pv1_diff
     return None if diff is None else abs(float(diff))
+
+
+def _falls(summary: GaitReport) -> int:
+    return summary.falls if summary.falls is not None else int(bool(summary.fell))
 
 
 HUMANLIKE_TARGETS: tuple[Target, ...] = (
@@ -60,19 +66,18 @@ HUMANLIKE_TARGETS: tuple[Target, ...] = (
     Target("toe_off", "toe-off ratio >= 0.9, each leg", _per_leg("toe_off_ratio"), _both(lambda v: v >= 0.9)),
     Target("pv3", "PV3 <= 2.9 %, each leg", _pv3, _both(lambda v: v <= 2.9)),
     Target("pv1_symmetry", "|PV1 left - right| <= 5 points", _pv1_diff, lambda v: v is not None and v <= 5.0),
-    Target("duty_factor", "duty factor >= 0.55", lambda s: s.get("duty_factor"),
+    Target("duty_factor", "duty factor >= 0.55", lambda s: s.duty_factor,
            lambda v: v is not None and v >= 0.55),
-    Target("speed", "speed 0.8-1.8 m/s", lambda s: s.get("speed_mps"),
+    Target("speed", "speed 0.8-1.8 m/s", lambda s: s.speed_mps,
            lambda v: v is not None and 0.8 <= v <= 1.8),
-    Target("no_fall", "no fall in any episode", lambda s: s.get("falls", int(bool(s.get("fell")))),
-           lambda v: v == 0),
+    Target("no_fall", "no fall in any episode", _falls, lambda v: v == 0),
 )
 
 
 WALK_TARGETS: tuple[Target, ...] = (
-    Target("cadence", "cadence 80-180 steps/min", lambda s: s.get("cadence_spm"),
+    Target("cadence", "cadence 80-180 steps/min", lambda s: s.cadence_spm,
            lambda v: v is not None and 80.0 <= v <= 180.0),
-    Target("step_time_ratio", "step-time ratio L/R 0.8-1.25", lambda s: s.get("symmetry", {}).get("step_time_ratio"),
+    Target("step_time_ratio", "step-time ratio L/R 0.8-1.25", lambda s: s.symmetry.step_time_ratio,
            lambda v: v is not None and 0.8 <= v <= 1.25),
 )
 """Beside issue 6's targets: the steps of a walk, not of a hop or a skip."""
@@ -80,12 +85,12 @@ WALK_TARGETS: tuple[Target, ...] = (
 HUMANLIKE_WALK_TARGETS = HUMANLIKE_TARGETS + WALK_TARGETS
 
 
-def _segment(key: str, segment: str) -> Callable[[dict[str, Any]], list]:
-    return lambda summary: [(summary["legs"][leg].get(key) or {}).get(segment) for leg in LEGS]
+def _segment(key: str, segment: str) -> Callable[[GaitReport], list]:
+    return lambda summary: [(getattr(summary.legs[leg], key) or {}).get(segment) for leg in LEGS]
 
 
 def _waveform_target(segment: str) -> Target:
-    def value(summary: dict[str, Any]) -> list:
+    def value(summary: GaitReport) -> list:
         return [list(pair) for pair in zip(_segment("waveform_r", segment)(summary),
                                            _segment("waveform_rms_deg", segment)(summary))]
 
@@ -96,8 +101,8 @@ def _waveform_target(segment: str) -> Target:
                   value, met)
 
 
-def _torso_pitch(summary: dict[str, Any]) -> list:
-    return [summary.get("torso_pitch_min_deg"), summary.get("torso_pitch_max_deg")]
+def _torso_pitch(summary: GaitReport) -> list:
+    return [summary.torso_pitch_min_deg, summary.torso_pitch_max_deg]
 
 
 KINEMATIC_TARGETS: tuple[Target, ...] = (
@@ -115,8 +120,11 @@ episode's values, and the torso's min and max the means of each episode's."""
 HUMAN_KINEMATICS_TARGETS = HUMANLIKE_WALK_TARGETS + KINEMATIC_TARGETS
 
 
-def check_targets(summary: dict[str, Any], targets: tuple[Target, ...] = HUMANLIKE_TARGETS) -> list[TargetResult]:
-    """Each target's value in ``summary`` (an evaluation's ``gait.json``) and whether it is met."""
+def check_targets(summary: GaitReport | Mapping[str, Any],
+                  targets: tuple[Target, ...] = HUMANLIKE_TARGETS) -> list[TargetResult]:
+    """Each target's value in ``summary`` (an evaluation's ``gait.json``, read or as its dict) and whether it is met."""
+    if not isinstance(summary, GaitReport):
+        summary = GaitReport.from_dict(summary)
     results = []
     for target in targets:
         value = target.value(summary)
@@ -124,9 +132,9 @@ def check_targets(summary: dict[str, Any], targets: tuple[Target, ...] = HUMANLI
     return results
 
 
-def meets_targets(summary: dict[str, Any], targets: tuple[Target, ...] = HUMANLIKE_TARGETS) -> bool:
+def meets_targets(summary: GaitReport | Mapping[str, Any], targets: tuple[Target, ...] = HUMANLIKE_TARGETS) -> bool:
     return all(result.met for result in check_targets(summary, targets))
 
 
-def unmet_targets(summary: dict[str, Any], targets: tuple[Target, ...] = HUMANLIKE_TARGETS) -> list[str]:
+def unmet_targets(summary: GaitReport | Mapping[str, Any], targets: tuple[Target, ...] = HUMANLIKE_TARGETS) -> list[str]:
     return [result.name for result in check_targets(summary, targets) if not result.met]

@@ -29,14 +29,15 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import asdict, dataclass, field
+from collections.abc import Mapping
+from dataclasses import MISSING, asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from planargait.atomic import atomic_write_text
-from planargait.errors import DegenerateDataError, unknown_name
+from planargait.errors import DegenerateDataError, InputError, unknown_name
 from planargait.gait.angles import LEG_NAMES
 from planargait.gait.events import cycles_from_strikes
 from planargait.gait.kinematics import KinematicReference, leg_kinematics, torso_pitch_summary
@@ -120,9 +121,49 @@ class GaitReport:
     kinematic_reference: str | None = None
     engine: str | None = None
     notes: list[str] = field(default_factory=list)
+    # An aggregate over episodes only (planargait.evaluate.aggregate): left out of to_dict when None.
+    episodes: int | None = None
+    falls: int | None = None
+    fall_rate: float | None = None
+    spread: GaitReport | None = None
 
     def to_dict(self) -> dict[str, Any]:
-        return _json_safe(asdict(self))
+        data = _json_safe(asdict(self))
+        for key in _AGGREGATE_ONLY:
+            if data.get(key) is None:
+                data.pop(key, None)
+        return data
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any], source: str = "gait report") -> GaitReport:
+        """The report of a ``gait.json`` object (an episode's, an analysis' or an evaluation's aggregate).
+
+        Keys it does not know (an aggregate's ``policy``, ``seeds``, ...) are left out; keys an older
+        file lacks take their defaults, or None.
+
+        Raises:
+            InputError: ``data`` has no ``legs`` with ``left`` and ``right``.
+        """
+        legs = data.get("legs") if isinstance(data, Mapping) else None
+        if not isinstance(legs, Mapping) or not all(isinstance(legs.get(name), Mapping) for name in LEG_NAMES):
+            raise InputError(f"{source}: not a gait report (no 'legs' with 'left' and 'right'); "
+                             "give a gait.json that planargait evaluate or analyze wrote")
+        spread = data.get("spread")
+        return _from_fields(cls, data, legs={name: _from_fields(LegReport, legs[name]) for name in LEG_NAMES},
+                            symmetry=_from_fields(SymmetryReport, data.get("symmetry") or {}),
+                            spread=cls.from_dict(spread, source) if isinstance(spread, Mapping) else None)
+
+    @classmethod
+    def load(cls, path: str | Path) -> GaitReport:
+        """Read a ``gait.json``; InputError (one line) if it is missing, not JSON or not a gait report."""
+        path = Path(path)
+        try:
+            data = json.loads(path.read_text())
+        except FileNotFoundError:
+            raise InputError(f"{path}: no such file; give the gait.json of an evaluation or analysis") from None
+        except (json.JSONDecodeError, UnicodeDecodeError):
+            raise InputError(f"{path}: not valid JSON; evaluate or analyse again") from None
+        return cls.from_dict(data, str(path))
 
     def to_json(self) -> str:
         return json.dumps(self.to_dict(), indent=2, allow_nan=False)
@@ -131,6 +172,25 @@ class GaitReport:
         """Write ``gait.json`` atomically."""
         atomic_write_text(path, self.to_json() + "\n")
         return Path(path)
+
+
+_AGGREGATE_ONLY = ("episodes", "falls", "fall_rate", "spread")
+
+
+def _from_fields(kind, data: Mapping[str, Any], **given: Any):
+    values = {}
+    for item in fields(kind):
+        if item.name in given:
+            values[item.name] = given[item.name]
+        elif item.name in data:
+            values[item.name] = data[item.name]
+        elif item.default is not MISSING:
+            values[item.name] = item.default
+        elif item.default_factory is not MISSING:
+            values[item.name] = item.default_factory()
+        else:
+            values[item.name] = None
+    return kind(**values)
 
 
 def _json_safe(value: Any) -> Any:

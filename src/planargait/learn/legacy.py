@@ -20,6 +20,7 @@ from typing import Any
 import torch
 
 from planargait.errors import InputError
+from planargait.layout import CHECKPOINT_PREFIX, RunLayout
 from planargait.learn import artifacts
 
 LEGACY_POLICY_FORMAT = "planargait-policy-1"
@@ -46,8 +47,8 @@ def convert(old: str | Path, new: str | Path, trust_pickle: bool = False) -> lis
 
 
 def _convert_folder(old: Path, new: Path) -> list[Path]:
-    policy = old / artifacts.LEGACY_POLICY_FILE
-    checkpoints = sorted((old / "checkpoints").glob(f"ckpt_*{artifacts.LEGACY_CHECKPOINT_SUFFIX}"))
+    policy = RunLayout(old).legacy_policy
+    checkpoints = sorted(RunLayout(old).checkpoints.glob(f"{CHECKPOINT_PREFIX}*{artifacts.LEGACY_CHECKPOINT_SUFFIX}"))
     if not policy.is_file() and not checkpoints:
         raise InputError(f"{old}: no policy.pt and no checkpoints/ckpt_*.pt; nothing to convert")
     staging = new.parent / f".{new.name}.converting"
@@ -59,10 +60,10 @@ def _convert_folder(old: Path, new: Path) -> list[Path]:
         written = []
         if policy.is_file():
             tree = convert_policy_payload(_unpickled(policy), policy)
-            written.append(artifacts.write(staging / artifacts.POLICY_FILE, tree, artifacts.POLICY_KIND))
+            written.append(artifacts.write(RunLayout(staging).policy, tree, artifacts.POLICY_KIND))
         for path in checkpoints:
             tree = convert_checkpoint_state(_unpickled(path), path)
-            target = staging / "checkpoints" / (path.stem + artifacts.CHECKPOINT_SUFFIX)
+            target = RunLayout(staging).checkpoints / (path.stem + artifacts.CHECKPOINT_SUFFIX)
             written.append(artifacts.write(target, tree, artifacts.CHECKPOINT_KIND))
         staging.rename(new)
     except BaseException:

@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from planargait.errors import InputError
+from planargait.layout import POLICY_FILE
 from planargait.learn import artifacts
 from planargait.learn.config import TrainConfig, config_from_dict
 from planargait.learn.reinforce import GaussianPolicy, NumpyActor
@@ -104,7 +105,7 @@ def load_policy(path: str | Path) -> LoadedPolicy:
             return _from_file(run.policy_path)
         found = run.latest_checkpoint()
         if found is None:
-            raise InputError(f"{path}: neither a {artifacts.POLICY_FILE} nor a valid checkpoint; "
+            raise InputError(f"{path}: neither a {POLICY_FILE} nor a valid checkpoint; "
                              "give a run folder or a policy file")
         return LoadedPolicy(artifacts.checkpoint_policy_payload(found[1]), str(found[0]))
     if not path.exists():

@@ -30,6 +30,7 @@ from typing import Any
 
 from planargait.atomic import atomic_write_text
 from planargait.errors import InputError
+from planargait.layout import CHECKPOINT_PREFIX, RunLayout, checkpoint_step
 from planargait.learn import artifacts
 from planargait.learn.config import TrainConfig, load_config_file
 from planargait.sim.rewards import TERM_NAMES
@@ -40,25 +41,18 @@ METRIC_COLUMNS = (
 )
 
 
-CHECKPOINT_PREFIX = "ckpt_"
-
-
-def checkpoint_step(path: Path) -> int:
-    """The env steps in a checkpoint's name (``ckpt_<steps>.safetensors``)."""
-    return int(Path(path).name[len(CHECKPOINT_PREFIX):].split(".")[0])
-
-
 class RunDir:
     """Paths and files of one run folder."""
 
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path)
-        self.config_path = self.path / "config.toml"
-        self.metrics_path = self.path / "metrics.csv"
-        self.tb_path = self.path / "tb"
-        self.checkpoints_path = self.path / "checkpoints"
-        self.policy_path = self.path / artifacts.POLICY_FILE
-        self.legacy_policy_path = self.path / artifacts.LEGACY_POLICY_FILE
+        self.layout = RunLayout(self.path)
+        self.config_path = self.layout.config
+        self.metrics_path = self.layout.metrics
+        self.tb_path = self.layout.tensorboard
+        self.checkpoints_path = self.layout.checkpoints
+        self.policy_path = self.layout.policy
+        self.legacy_policy_path = self.layout.legacy_policy
         self._metrics_handle = None
         self._metrics_writer = None
         # Rows this instance has written or cut to; None: not writing, read the file
@@ -141,7 +135,7 @@ class RunDir:
     def save_checkpoint(self, state: dict[str, Any], step: int, keep: int) -> Path:
         """Write ``state`` as ``checkpoints/ckpt_<step>.safetensors`` (checksummed, atomic); prune old ones."""
         self.sync_metrics()
-        path = artifacts.write(self.checkpoints_path / f"{CHECKPOINT_PREFIX}{step:012d}{artifacts.CHECKPOINT_SUFFIX}", state,
+        path = artifacts.write(self.layout.checkpoint(step, artifacts.CHECKPOINT_SUFFIX), state,
                                artifacts.CHECKPOINT_KIND)
         for old in self.checkpoints()[:-keep]:
             old.unlink(missing_ok=True)

@@ -22,9 +22,9 @@ def shipped_names() -> list[str]:
     root = shipped_root()
     if not root.is_dir():
         return []
-    from planargait.learn.artifacts import POLICY_FILE
+    from planargait.layout import RunLayout
 
-    return sorted(p.name for p in root.iterdir() if (p / POLICY_FILE).is_file())
+    return sorted(p.name for p in root.iterdir() if RunLayout(p).policy.is_file())
 
 
 def looks_like_name(text: str) -> bool:

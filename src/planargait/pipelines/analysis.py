@@ -17,6 +17,7 @@ from planargait.gait.markers import MarkerOptions
 from planargait.gait.recording import GaitRecording
 from planargait.gait.reference import HUMAN_ATTRIBUTION, human_kinematic_reference, human_trial_path
 from planargait.gait.report import GaitReport, gait_report
+from planargait.layout import CYCLES_FILE, GAIT_FILE
 from planargait.report.analysis import cycles_csv, human_reference
 from planargait.report.figures import cycle_angles_figure, elevation_loop_figure, kinematics_figure, save_figure
 
@@ -62,12 +63,12 @@ def analyze(
         reference = human_reference("walk1")
     out_dir = Path(out_dir)
     with staged_folder(out_dir) as staging:
-        report.save(staging / "gait.json")
-        atomic_write_text(staging / "cycles.csv", cycles_csv(report))
+        report.save(staging / GAIT_FILE)
+        atomic_write_text(staging / CYCLES_FILE, cycles_csv(report))
         if figures:
             save_figure(elevation_loop_figure(recording, report), staging / "elevation_loop")
             save_figure(cycle_angles_figure(recording, report, reference), staging / "elevation_cycle")
-            save_figure(kinematics_figure(report.to_dict(), human_kinematic_reference(),
+            save_figure(kinematics_figure(report, human_kinematic_reference(),
                                           f"Kinematics against the human reference: {Path(report.source).name}"),
                         staging / "kinematics")
         names = sorted(p.name for p in staging.iterdir())

@@ -23,7 +23,9 @@ from planargait import __version__
 from planargait.atomic import atomic_write_text, staged_folder
 from planargait.errors import InputError
 from planargait.gait.angles import SEGMENT_NAMES
+from planargait.gait.report import GaitReport
 from planargait.gait.reference import HUMAN_ATTRIBUTION, PAPER_LABELS, PAPER_PV, human_reference_pv
+from planargait.layout import EVALUATION_DIR, FIGURES_DIR, EvaluationLayout, RunLayout
 
 FIGURE_TITLES = {
     "motion": "Walking motion of one step (paper Figs. 4 and 6; left leg red)",
@@ -42,7 +44,7 @@ class ResultView:
 
     label: str
     path: Path
-    gait: dict[str, Any]
+    report: GaitReport  # an evaluation's aggregate (with spread) or one analysis
     meta: dict[str, Any] = field(default_factory=dict)
     figures: dict[str, Path] = field(default_factory=dict)
 
@@ -52,24 +54,21 @@ def load_view(path: str | Path) -> ResultView:
     path = Path(path)
     if not path.is_dir():
         raise InputError(f"{path}: not a folder; give an evaluation, run or analysis folder")
-    folder = path / "evaluation" if (path / "config.toml").is_file() and (path / "evaluation").is_dir() else path
-    if (path / "config.toml").is_file() and folder is path:
+    run = RunLayout(path)
+    folder = run.evaluation.path if run.is_run() and run.evaluation.path.is_dir() else path
+    if run.is_run() and folder is path:
         raise InputError(f"{path}: the run has no evaluation yet; run 'planargait evaluate {path}' first")
-    gait_path = folder / "gait.json"
+    evaluation = EvaluationLayout(folder)
+    gait_path = evaluation.gait
     if not gait_path.is_file():
         raise InputError(f"{path}: not an evaluation, run or analysis folder (no gait.json)")
-    try:
-        gait = json.loads(gait_path.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError):
-        raise InputError(f"{gait_path}: not valid JSON; evaluate or analyse again") from None
-    if not isinstance(gait, dict) or "legs" not in gait:
-        raise InputError(f"{gait_path}: not a gait report (no 'legs')")
-    meta_path = folder / "evaluation.json"
+    report = GaitReport.load(gait_path)
+    meta_path = evaluation.meta
     meta = json.loads(meta_path.read_text()) if meta_path.is_file() else {}
-    figures_dir = folder / "figures" if (folder / "figures").is_dir() else folder
+    figures_dir = evaluation.figures if evaluation.figures.is_dir() else folder
     figures = {p.stem: p for p in sorted(figures_dir.glob("*.png"))}
-    label = f"{meta['preset']} ({meta['algo']})" if meta else Path(gait.get("source", path.name)).stem
-    return ResultView(label=label, path=folder, gait=gait, meta=meta, figures=figures)
+    label = f"{meta['preset']} ({meta['algo']})" if meta else Path(report.source or path.name).stem
+    return ResultView(label=label, path=folder, report=report, meta=meta, figures=figures)
 
 
 def write_report(paths: list[str | Path], out: str | Path) -> list[Path]:
@@ -81,11 +80,11 @@ def write_report(paths: list[str | Path], out: str | Path) -> list[Path]:
     out = Path(out)
     with staged_folder(out) as staging:
         for view in views:
-            target = staging / "figures" / _slug(view.label)
+            target = staging / FIGURES_DIR / _slug(view.label)
             target.mkdir(parents=True, exist_ok=True)
             for name, png in view.figures.items():
                 shutil.copyfile(png, target / png.name)
-        curves = _comparison_curves(views, staging / "figures")
+        curves = _comparison_curves(views, staging / FIGURES_DIR)
         atomic_write_text(staging / "report.html", render_html(views, curves))
         atomic_write_text(staging / "report.md", render_markdown(views, curves))
         names = sorted(p.name for p in staging.iterdir())
@@ -96,8 +95,8 @@ def write_report(paths: list[str | Path], out: str | Path) -> list[Path]:
 
 
 def _run_folder(view: ResultView) -> Path | None:
-    run = view.path.parent if view.path.name == "evaluation" else None
-    return run if run is not None and (run / "metrics.csv").is_file() else None
+    run = view.path.parent if view.path.name == EVALUATION_DIR else None
+    return run if run is not None and RunLayout(run).metrics.is_file() else None
 
 
 def _comparison_curves(views: list[ResultView], folder: Path) -> Path | None:
@@ -111,7 +110,7 @@ def _comparison_curves(views: list[ResultView], folder: Path) -> Path | None:
         if run is None:
             continue
         try:
-            metrics = read_metrics(run / "metrics.csv")
+            metrics = read_metrics(RunLayout(run).metrics)
         except InputError:
             continue
         groups.setdefault(view.label.split(" #")[0], []).append(metrics)
@@ -139,9 +138,9 @@ def pca_rows(views: list[ResultView]) -> tuple[list[str], list[list[str]]]:
     header = ["", "left PV1", "left PV2", "left PV3", "right PV1", "right PV2", "right PV3", "PV1 asymmetry L−R"]
     rows = []
     for view in views:
-        legs = view.gait["legs"]
-        rows.append([view.label, *(_pct(v) for leg in ("left", "right") for v in (legs[leg].get("pv") or [None] * 3)),
-                     _num(view.gait.get("symmetry", {}).get("pv1_diff"), 1)])
+        legs = view.report.legs
+        rows.append([view.label, *(_pct(v) for leg in ("left", "right") for v in (legs[leg].pv or [None] * 3)),
+                     _num(view.report.symmetry.pv1_diff, 1)])
     for key in ("proposed", "comparative", "human_hard", "human_soft"):
         pv = PAPER_PV[key]
         rows.append([PAPER_LABELS[key], *(f"{v:.1f}" for leg in ("left", "right") for v in pv[leg]),
@@ -154,22 +153,28 @@ def pca_rows(views: list[ResultView]) -> tuple[list[str], list[list[str]]]:
 
 
 # (label, getter, digits, better): better = "high", "low", a target number, or None.
-Metric = tuple[str, Callable[[dict], Any], int, Any, float]
+Metric = tuple[str, Callable[[GaitReport], Any], int, Any, float]
 
 
 def _leg(key: str, leg: str, index: int | None = None):
-    def get(gait: dict) -> Any:
-        value = gait["legs"][leg].get(key)
+    def get(report: GaitReport) -> Any:
+        value = getattr(report.legs[leg], key)
         return value[index] if index is not None and isinstance(value, list) else value
 
     return get
 
 
 def _leg_segment(key: str, leg: str, segment: str):
-    def get(gait: dict) -> Any:
-        return (gait["legs"][leg].get(key) or {}).get(segment)
+    def get(report: GaitReport) -> Any:
+        return (getattr(report.legs[leg], key) or {}).get(segment)
 
     return get
+
+
+def _falls(report: GaitReport) -> int | None:
+    if report.falls is not None:
+        return report.falls
+    return None if report.fell is None else int(bool(report.fell))
 
 
 # Targets of the human reference (SPEC 2.6): r 1 and RMS 0 against it; knee peak about 60 deg
@@ -185,12 +190,12 @@ KINEMATIC_METRICS: list[Metric] = [
     *((f"hip range, {leg} (deg)", _leg("hip_range_deg", leg), 0, None, 0.0) for leg in ("left", "right")),
     *((f"u3 angle from human, {leg} (deg)", _leg("u3_reference_angle_deg", leg), 1, "low", 2.0)
       for leg in ("left", "right")),
-    ("torso pitch mean (deg, + forward)", lambda g: g.get("torso_pitch_mean_deg"), 1, 0.0, 3.0),
-    ("torso pitch range (deg)", lambda g: g.get("torso_pitch_range_deg"), 1, "low", 3.0),
+    ("torso pitch mean (deg, + forward)", lambda g: g.torso_pitch_mean_deg, 1, 0.0, 3.0),
+    ("torso pitch range (deg)", lambda g: g.torso_pitch_range_deg, 1, "low", 3.0),
 ]
 
 METRICS: list[Metric] = [
-    ("physics engine", lambda g: g.get("engine") or ("motion capture" if g.get("kind") == "markers" else None),
+    ("physics engine", lambda g: g.engine or ("motion capture" if g.kind == "markers" else None),
      0, None, 0.0),
     ("heel-strike ratio, left", _leg("heel_strike_ratio", "left"), 2, "high", 0.1),
     ("heel-strike ratio, right", _leg("heel_strike_ratio", "right"), 2, "high", 0.1),
@@ -200,7 +205,7 @@ METRICS: list[Metric] = [
     ("flat-foot ratio, right", _leg("flat_foot_ratio", "right"), 2, "low", 0.1),
     ("PV3 %, left", _leg("pv", "left", 2), 2, "low", 0.5),
     ("PV3 %, right", _leg("pv", "right", 2), 2, "low", 0.5),
-    ("PV1 asymmetry, left − right (points)", lambda g: g.get("symmetry", {}).get("pv1_diff"), 1, "low", 2.0),
+    ("PV1 asymmetry, left − right (points)", lambda g: g.symmetry.pv1_diff, 1, "low", 2.0),
     ("eps, left (deg²)", _leg("eps_mean", "left"), 1, "low", 5.0),
     ("eps, right (deg²)", _leg("eps_mean", "right"), 1, "low", 5.0),
     ("heel-strike spread, left (deg)", _leg("hs_spread_deg", "left"), 1, "low", 2.0),
@@ -209,16 +214,16 @@ METRICS: list[Metric] = [
     ("toe-off spread, right (deg)", _leg("to_spread_deg", "right"), 1, "low", 2.0),
     ("cycles, left", _leg("cycles", "left"), 1, None, 0.0),
     ("cycles, right", _leg("cycles", "right"), 1, None, 0.0),
-    ("speed (m/s)", lambda g: g.get("speed_mps"), 2, 1.3, 0.1),
-    ("distance (m)", lambda g: g.get("distance_m"), 2, None, 0.0),
-    ("steps per episode", lambda g: g.get("steps"), 0, None, 0.0),
-    ("falls", lambda g: g.get("falls", int(bool(g.get("fell"))) if g.get("fell") is not None else None), 0, "low", 0.5),
-    ("cadence (steps/min)", lambda g: g.get("cadence_spm"), 1, 110.0, 10.0),
-    ("step length (m)", lambda g: g.get("step_length_m"), 3, None, 0.0),
-    ("duty factor", lambda g: g.get("duty_factor"), 2, 0.6, 0.05),
-    ("step time ratio L/R", lambda g: g.get("symmetry", {}).get("step_time_ratio"), 3, 1.0, 0.05),
-    ("step length ratio L/R", lambda g: g.get("symmetry", {}).get("step_length_ratio"), 3, 1.0, 0.05),
-    ("cost of transport", lambda g: g.get("cost_of_transport"), 3, "low", 0.1),
+    ("speed (m/s)", lambda g: g.speed_mps, 2, 1.3, 0.1),
+    ("distance (m)", lambda g: g.distance_m, 2, None, 0.0),
+    ("steps per episode", lambda g: g.steps, 0, None, 0.0),
+    ("falls", _falls, 0, "low", 0.5),
+    ("cadence (steps/min)", lambda g: g.cadence_spm, 1, 110.0, 10.0),
+    ("step length (m)", lambda g: g.step_length_m, 3, None, 0.0),
+    ("duty factor", lambda g: g.duty_factor, 2, 0.6, 0.05),
+    ("step time ratio L/R", lambda g: g.symmetry.step_time_ratio, 3, 1.0, 0.05),
+    ("step length ratio L/R", lambda g: g.symmetry.step_length_ratio, 3, 1.0, 0.05),
+    ("cost of transport", lambda g: g.cost_of_transport, 3, "low", 0.1),
     *KINEMATIC_METRICS,
 ]
 
@@ -227,18 +232,20 @@ def metric_rows(views: list[ResultView]) -> list[tuple[str, list[str], int | Non
     """(label, cells, index of the better input or None) per measure; a winner only where it matters."""
     rows = []
     for label, get, digits, better, threshold in METRICS:
-        values = [_safe(get, v.gait) for v in views]
-        spreads = [_safe(get, v.gait.get("spread", {})) if "spread" in v.gait else None for v in views]
+        values = [_safe(get, v.report) for v in views]
+        # A count per episode has no spread worth showing (the spread of "fell" is not one of falls).
+        spreads = [_safe(get, v.report.spread) if v.report.spread is not None and get is not _falls else None
+                   for v in views]
         cells = [_num(value, digits) + (f" ± {_num(s, digits)}" if isinstance(s, (int, float)) and s else "")
                  for value, s in zip(values, spreads)]
         rows.append((label, cells, _winner(values, better, threshold)))
     return rows
 
 
-def _safe(get, gait):
+def _safe(get, report: GaitReport):
     try:
-        return get(gait)
-    except (KeyError, TypeError, IndexError):
+        return get(report)
+    except (KeyError, TypeError, IndexError, AttributeError):
         return None
 
 
@@ -330,7 +337,7 @@ def render_html(views: list[ResultView], curves: Path | None = None) -> str:
     parts.append(_table_html(["measure", *(v.label for v in views)], [[label, *cells] for label, cells, _ in rows3],
                              better=[b for _, _, b in rows3]))
     for view in views:
-        notes = view.gait.get("notes") or []
+        notes = view.report.notes or []
         if notes:
             parts.append(f"<p class='note'><b>{html.escape(view.label)}</b>: " + "; ".join(html.escape(n) for n in notes) + "</p>")
     if curves is not None:

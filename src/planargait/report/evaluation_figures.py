@@ -9,7 +9,9 @@ import numpy as np
 
 from planargait.errors import DegenerateDataError, InputError
 from planargait.gait.reference import human_kinematic_reference
+from planargait.gait.report import GaitReport
 from planargait.gait.trajectory import load_trajectory, recording_from_trajectory
+from planargait.layout import EvaluationLayout, RunLayout
 from planargait.report.figures import (
     contact_pattern_figure,
     cycle_angles_figure,
@@ -50,11 +52,12 @@ def write_evaluation_figures(evaluation: Evaluation, folder: Path, source_run: P
                              video_size: tuple[int, int] = (480, 360)) -> list[Path]:
     from planargait.report.analysis import human_reference
 
-    out = folder / "figures"
+    layout = EvaluationLayout(folder)
+    out = layout.figures
     out.mkdir(exist_ok=True)
     index = featured_episode(evaluation)
     episode = evaluation.episodes[index]
-    arrays = load_trajectory(folder / f"episode_{index:03d}" / "trajectory.npz")
+    arrays = load_trajectory(layout.trajectory(index))
     recording = recording_from_trajectory(arrays, source=str(episode.trajectory),
                                           min_hold_steps=evaluation.config.env.min_hold_steps)
     report = episode.report
@@ -67,7 +70,7 @@ def write_evaluation_figures(evaluation: Evaluation, folder: Path, source_run: P
             ("elevation_cycle", (recording, report, human)),
             ("joint_angles", (recording, report, np.degrees(arrays["joint_angles"]), human)),
             ("contact_pattern", (recording, arrays["contact_s_min"], arrays["contact_s_max"])),
-            ("kinematics", (evaluation.summary, human_kinematic_reference(),
+            ("kinematics", (GaitReport.from_dict(evaluation.summary), human_kinematic_reference(),
                             f"Kinematics, mean of {len(evaluation.episodes)} episodes: "
                             f"{evaluation.config.preset} ({evaluation.policy.algo})")),
         ]
@@ -90,7 +93,7 @@ def write_evaluation_figures(evaluation: Evaluation, folder: Path, source_run: P
         frames = _frames(evaluation, arrays, episode.seed, list(range(0, episode.steps + 1, video_every)), video_size)
         ordered = [frames[s] for s in sorted(frames)]
         control_dt = evaluation.config.env.control_dt
-        written += write_videos(ordered, folder / "video", fps=1.0 / (control_dt * video_every))
+        written += write_videos(ordered, layout.video, fps=1.0 / (control_dt * video_every))
     return written
 
 
@@ -165,9 +168,10 @@ def _draw(kind: str, args: tuple, stem: Path) -> list[Path]:
 def _learning_curves(run: Path, label: str, stem: Path) -> list[Path]:
     from planargait.report.curves import learning_curves_figure, read_metrics
 
+    layout = RunLayout(run)
     try:
-        metrics = read_metrics(run / "metrics.csv")
+        metrics = read_metrics(layout.metrics)
     except InputError:
         return []
-    x_key = "episodes" if 'algo = "reinforce"' in (run / "config.toml").read_text() else "env_steps"
+    x_key = "episodes" if layout.algo() == "reinforce" else "env_steps"
     return save_figure(learning_curves_figure({label: [metrics]}, x_key=x_key), stem)

@@ -262,9 +262,9 @@ def joint_angles_figure(
                          "joint angle (deg)", f"Joint angles over the gait cycle: {Path(report.source).name}")
 
 
-def kinematics_figure(summary: dict, reference: KinematicReference, title: str) -> Figure:
+def kinematics_figure(summary: GaitReport, reference: KinematicReference, title: str) -> Figure:
     """Cycle-mean thigh, shank and foot elevation and knee flexion of both legs on the
-    reference's mean +- sd band, from a ``gait.json`` object (one episode or an aggregate)."""
+    reference's mean +- sd band, from a gait report (one episode's or an aggregate)."""
     figure, axes = plt.subplots(1, 4, figsize=(15, 3.6), sharex=True)
     percent = np.linspace(0, 100, WAVEFORM_POINTS)
     band_mean = np.concatenate([reference.mean_deg, knee_flexion_deg(reference.mean_deg)[:, None]], axis=1)
@@ -279,20 +279,20 @@ def kinematics_figure(summary: dict, reference: KinematicReference, title: str) 
         axes[3].axhspan(knee_range.low, knee_range.high, color="tab:green", alpha=0.12, lw=0,
                         label=f"human knee peak {knee_range.low:g}-{knee_range.high:g} deg")
     for name in LEG_NAMES:
-        leg = summary["legs"][name]
-        waves = leg.get("waveform_deg")
+        leg = summary.legs[name]
+        waves = leg.waveform_deg
         if not waves:
             continue
         curves = np.stack([np.asarray(waves[s], dtype=float) for s in SEGMENT_NAMES], axis=1)
         curves = np.concatenate([curves, knee_flexion_deg(curves)[:, None]], axis=1)
-        rms, r = leg.get("waveform_rms_deg") or {}, leg.get("waveform_r") or {}
+        rms, r = leg.waveform_rms_deg or {}, leg.waveform_r or {}
         for k, ax in enumerate(axes):
             if k < 3 and rms.get(SEGMENT_NAMES[k]) is not None:
                 value_r = r.get(SEGMENT_NAMES[k])
                 label = f"{name}: RMS {rms[SEGMENT_NAMES[k]]:.0f} deg, r {value_r:.2f}" if value_r is not None \
                     else f"{name}: RMS {rms[SEGMENT_NAMES[k]]:.0f} deg"
-            elif k == 3 and leg.get("knee_peak_deg") is not None:
-                label = f"{name}: peak {leg['knee_peak_deg']:.0f} deg"
+            elif k == 3 and leg.knee_peak_deg is not None:
+                label = f"{name}: peak {leg.knee_peak_deg:.0f} deg"
             else:
                 label = name
             ax.plot(percent, curves[:, k], color=LEG_COLORS[name], lw=1.6, label=label)

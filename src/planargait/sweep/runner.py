@@ -25,6 +25,7 @@ from urllib.parse import urlparse
 
 from planargait.errors import InputError, PlanarGaitError
 from planargait.evaluate.records import is_recorded, record_name
+from planargait.layout import RunLayout
 from planargait.learn.runs import RunDir
 from planargait.sweep.results import flatten_gait, write_results
 from planargait.sweep.spec import SweepSpec
@@ -82,12 +83,13 @@ def run_trial(tune_config: dict[str, Any]) -> dict[str, Any]:
 
             shutil.rmtree(run_dir)  # a trial killed before its first checkpoint starts again
         result = train(config, out=run_dir)
-    evaluation = evaluate(run_dir, out=run_dir / "evaluation", episodes=trial["episodes"], seed=trial["eval_seed"],
+    evaluation_dir = RunLayout(run_dir).evaluation.path
+    evaluation = evaluate(run_dir, out=evaluation_dir, episodes=trial["episodes"], seed=trial["eval_seed"],
                           figures=False)
     if trial.get("record"):
         from planargait.evaluate.records import write_record
 
-        write_record(run_dir, Path(trial["record"]), run_dir / "evaluation")
+        write_record(run_dir, Path(trial["record"]), evaluation_dir)
     metrics = flatten_gait(evaluation.summary)
     metrics.update(status="ok", trial_id=trial["id"], run_dir=str(run_dir), error="",
                    train_env_steps=result.counters["env_steps"])
@@ -153,7 +155,7 @@ def run_sweep(spec: SweepSpec, out: str | Path, address: str | None = None, cpus
     rows: dict[str, dict[str, Any]] = _stored_rows(out, spec, trials) if resume else {}
     for trial in trials:
         if trial["id"] not in rows and trial["record"] and is_recorded(Path(trial["record"])):
-            summary = json.loads((Path(trial["record"]) / "evaluation" / "gait.json").read_text())
+            summary = json.loads(RunLayout(Path(trial["record"])).evaluation.gait.read_text())
             metrics = flatten_gait(summary)
             metrics.update(status="recorded", trial_id=trial["id"], run_dir=trial["record"], error="")
             _record(rows, spec, trial, metrics, None)
