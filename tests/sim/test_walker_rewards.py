@@ -410,3 +410,52 @@ def test_every_term_is_its_registry_class_and_resets_to_a_fresh_state(make_walke
         assert again == first, f"{term.name}: reset does not restore the fresh state"
     paid = {term.name for term in TERMS if any(i[f"reward_{term.name}"] != 0.0 for i in infos)}
     assert {"planar", "pv3", "plane_normal", "step_rhythm", "swing_rhythm", "support", "heel_bonus"} <= paid
+
+
+def _step_input(step_index, events=(), contact=(False, False), points=None):
+    from planargait.sim.reward_terms import StepInput
+
+    points = np.zeros((2, 5, 3)) if points is None else points
+    return StepInput(step_index, [0.0] * 6, [0.0] * 6, np.zeros((2, 3)), 0.0, True, 0.0, 0, contact, tuple(events),
+                     points)
+
+
+def test_short_swing_known_answer():
+    from planargait.gait.events import LegEvent
+    from planargait.sim.config import WalkerConfig
+    from planargait.sim.reward_terms import ShortSwing
+
+    config = WalkerConfig(min_swing_s=0.33)  # 20 control steps
+    term = ShortSwing(10.0, config, "rad")
+    lift = LegEvent(0, "liftoff", "toe", 2, 0.9, 1.0)
+    land = LegEvent(0, "touchdown", "heel", 2, 0.0, 0.1)
+    assert term(_step_input(5, [land])) == 0.0  # no liftoff seen yet
+    assert term(_step_input(12, [lift])) == 0.0  # lifted at step 10
+    assert term(_step_input(17, [land])) == pytest.approx(-10.0 * (1 - 5 / 20))  # landed at 15: a 5-step swing
+    term(_step_input(32, [lift]))
+    assert term(_step_input(57, [land])) == 0.0  # a 25-step swing is free
+    term.reset()
+    assert term(_step_input(70, [land])) == 0.0
+
+
+def test_foot_slide_charges_a_dragged_foot_not_a_rolling_one():
+    from planargait.sim.config import WalkerConfig
+    from planargait.sim.reward_terms import FootSlide
+
+    dt = WalkerConfig().control_dt
+    term = FootSlide(0.5, WalkerConfig(), "rad")
+
+    def feet(left_heel_x, left_toe_x):
+        points = np.zeros((2, 5, 3))
+        points[0, 3, 0], points[0, 4, 0] = left_heel_x, left_toe_x
+        return points
+
+    assert term(_step_input(1, contact=(True, True), points=feet(0.0, 0.2))) == 0.0  # nothing to compare with yet
+    # Rolling over the heel: the toe comes down and moves, the heel stays: free.
+    assert term(_step_input(2, contact=(True, True), points=feet(0.0, 0.21))) == 0.0
+    # Dragged: both ends move 2 cm in one control step.
+    assert term(_step_input(3, contact=(True, False), points=feet(0.02, 0.23))) == pytest.approx(-0.5 * 0.02 / dt)
+    # In the air the foot may move as it likes.
+    assert term(_step_input(4, contact=(False, False), points=feet(0.5, 0.7))) == 0.0
+    # A jump of metres in one step (a glitch) costs at most the cap.
+    assert term(_step_input(5, contact=(True, False), points=feet(5.0, 5.2))) == pytest.approx(-0.5 * 3.0)

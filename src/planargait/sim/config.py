@@ -58,6 +58,8 @@ class WalkerConfig:
                                     "it the penalty grows linearly to w at the 140 deg limit")
     torso_free_deg: float = _f(5.0, "torso pitch (either way) that torso_lean leaves free, deg; past it the penalty "
                                     "grows linearly to w at healthy_pitch")
+    min_swing_s: float = _f(0.3, "the shortest swing (liftoff to touchdown of one leg) that short_swing leaves free, "
+                                 "s; shorter ones cost up to w (human swing at 1.2-1.4 m/s: about 0.4 s)")
     joint_limit_threshold: float = _f(0.99, "scaled joint position counted as at the limit (the joint term)")
     observation_clip: float = _f(5.0, "observation bound")
     solver_iterations: int = _f(5, "PyBullet solver iterations (Gymperium's)")

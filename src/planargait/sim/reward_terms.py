@@ -34,6 +34,7 @@ class StepInput:
     joints_at_limit: int
     contact: Sequence[bool]  # raw, per leg
     events: tuple  # LegEvent confirmed this step
+    points: np.ndarray  # (2, 5, 3): hip, knee, ankle, heel, toe per leg, world m
     scores: list[tuple[str, int, Any]] = field(default_factory=list)  # cycle terms add (name, leg, CycleScore)
 
 
@@ -205,6 +206,59 @@ class SwingRhythm(TermCompute):
         if swing <= 0 or other <= 0:
             return 0.0
         return 1.0 - min(swing, other) / max(swing, other)
+
+
+class ShortSwing(TermCompute):
+    """Per touchdown, the swing it ended against ``min_swing_s``: a shuffle, a stutter and a dragged toe
+    all land after short swings."""
+
+    def __init__(self, weight: float, config: WalkerConfig, planar_unit: str) -> None:
+        super().__init__(weight, config, planar_unit)
+        self.min_swing_steps = float(config.min_swing_s) / float(config.control_dt)
+        self.reset()
+
+    def reset(self) -> None:
+        self.liftoff_step = [-1, -1]
+
+    def __call__(self, step: StepInput) -> float:
+        total = 0.0
+        for event in step.events:
+            when = step.step_index - event.delay_steps
+            if event.kind == "liftoff":
+                self.liftoff_step[event.leg] = when
+            elif self.liftoff_step[event.leg] >= 0:
+                swing = when - self.liftoff_step[event.leg]
+                total -= self.weight * max(0.0, 1.0 - swing / self.min_swing_steps)
+        return total
+
+
+class FootSlide(TermCompute):
+    """A foot in contact that moves along the ground: a slipping stance or a dragged swing.
+
+    Its speed is the slower of its two ends: a foot that rolls over its heel or its toe
+    keeps that end still, a dragged or sliding foot moves both."""
+
+    def __init__(self, weight: float, config: WalkerConfig, planar_unit: str) -> None:
+        super().__init__(weight, config, planar_unit)
+        self.dt = float(config.control_dt)
+        self.reset()
+
+    def reset(self) -> None:
+        self.last_ends_x: list[tuple[float, float] | None] = [None, None]
+
+    def __call__(self, step: StepInput) -> float:
+        total = 0.0
+        for leg in (0, 1):
+            ends_x = (float(step.points[leg, 3, 0]), float(step.points[leg, 4, 0]))
+            last = self.last_ends_x[leg]
+            if step.contact[leg] and last is not None:
+                speed = min(abs(ends_x[0] - last[0]), abs(ends_x[1] - last[1])) / self.dt
+                total += min(speed, FOOT_SLIDE_CAP_MPS)
+            self.last_ends_x[leg] = ends_x
+        return -self.weight * total
+
+
+FOOT_SLIDE_CAP_MPS = 3.0  # a physics glitch of one step costs no more than a fast drag
 
 
 class Planar(TermCompute):

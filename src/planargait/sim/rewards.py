@@ -13,8 +13,11 @@ that a walker can be asked for heel strike, toe off, even steps and double suppo
 directly. The event terms only ever take away: paying per good event is farmed by
 stepping in place (measured: a touchdown every 9 control steps at 0.3 m/s).
 knee_range, plane_normal and torso_lean are not the paper's either: they penalise
-a plane turned away from the human one and joints that leave a human range (knee flexion past about 75 deg, where human walking peaks at
-55-65; a torso leaning more than 5 deg), with no reference trajectory to track.
+a plane turned away from the human one and joints that leave a human range (knee
+flexion past about 75 deg, where human walking peaks at 55-65; a torso leaning more
+than 5 deg), with no reference trajectory to track. short_swing and foot_slide
+penalise the steps of a shuffle: swings shorter than a human's, and a foot that
+slides or drags along the ground while it touches it.
 
 Both tables are generated from :data:`TERMS` and :data:`PRESET_TERMS`.
 
@@ -73,6 +76,10 @@ TERMS: tuple[RewardTerm, ...] = (
                                     "the cycle's PCA plane, the human's from the bundled trials (deg)", t.PlaneNormal),
     RewardTerm("torso_lean", 2.0, "-w x max(0, abs(pitch) - torso_free_deg)/(57.3 - torso_free_deg), pitch in deg "
                                   "(57.3 = the alive test's 1 rad)", t.TorsoLean),
+    RewardTerm("short_swing", 10.0, "per touchdown: -w x max(0, 1 - S/min_swing_s), S the swing it ended (liftoff "
+                                    "to touchdown of that leg, s)", t.ShortSwing),
+    RewardTerm("foot_slide", 0.5, "-w x sum over feet in raw contact of the foot's forward speed, the slower of its "
+                                  "heel and toe (a rolling foot keeps one still), m/s, each at most 3", t.FootSlide),
 )
 TERM_NAMES = tuple(term.name for term in TERMS)
 DEFAULT_WEIGHTS = {term.name: term.default_weight for term in TERMS}
