@@ -28,7 +28,6 @@ measures the fast humanlike recipe with other balances of envs and update thread
 from __future__ import annotations
 
 import argparse
-import time
 from pathlib import Path
 from collections.abc import Callable
 from dataclasses import dataclass, field

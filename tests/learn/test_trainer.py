@@ -1,7 +1,6 @@
 """Smoke runs of every learner on tiny budgets, resume, load_policy and the train command."""
 
 import csv
-import os
 import signal
 import subprocess
 import sys

@@ -30,7 +30,7 @@ from typing import Any
 
 from planargait.atomic import atomic_write_text
 from planargait.errors import InputError
-from planargait.layout import CHECKPOINT_PREFIX, RunLayout, checkpoint_step
+from planargait.layout import CHECKPOINT_PREFIX, RunLayout
 from planargait.learn import artifacts
 from planargait.learn.config import TrainConfig, load_config_file
 from planargait.sim.rewards import TERM_NAMES

@@ -318,7 +318,6 @@ def contact_pattern_figure(recording: GaitRecording, s_min: np.ndarray, s_max: n
     figure, axes = plt.subplots(2, 1, figsize=(11, 4.2), sharex=True)
     t = recording.t_s
     shown = t <= (t[0] + max_seconds) if max_seconds else np.ones_like(t, dtype=bool)
-    dt = recording.dt_s or 1.0
     for leg, (ax, name) in enumerate(zip(axes, LEG_NAMES)):
         lo, hi = s_min[:, leg], s_max[:, leg]
         touching = np.isfinite(lo) & shown

@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any
 from urllib.parse import urlparse
 
-from planargait.errors import InputError, PlanarGaitError
+from planargait.errors import InputError
 from planargait.evaluate.records import is_recorded, record_name
 from planargait.layout import RunLayout
 from planargait.learn.runs import RunDir
