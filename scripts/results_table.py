@@ -11,47 +11,45 @@ Prints Markdown.
 
 from __future__ import annotations
 
-import json
 import sys
 from collections import defaultdict
 from pathlib import Path
 
 from planargait.evaluate import aggregate
+from planargait.gait.angles import LEG_NAMES as LEGS
+from planargait.gait.report import GaitReport
 from planargait.gait.reference import PAPER_PV, human_kinematic_reference, human_reference_pv
+from planargait.layout import RunLayout
 from planargait.learn.config import load_config_file
 
 ROWS = [
-    ("PV1 / PV2 / PV3 left (%)", lambda g: g["legs"]["left"]["pv"], lambda s: s["legs"]["left"]["pv"]),
-    ("PV1 / PV2 / PV3 right (%)", lambda g: g["legs"]["right"]["pv"], lambda s: s["legs"]["right"]["pv"]),
-    ("PV1 asymmetry (left − right)", lambda g: g["symmetry"]["pv1_diff"], lambda s: s["symmetry"]["pv1_diff"]),
-    ("heel-strike ratio L / R", lambda g: [g["legs"][k]["heel_strike_ratio"] for k in ("left", "right")],
-     lambda s: [s["legs"][k]["heel_strike_ratio"] for k in ("left", "right")]),
-    ("toe-off ratio L / R", lambda g: [g["legs"][k]["toe_off_ratio"] for k in ("left", "right")],
-     lambda s: [s["legs"][k]["toe_off_ratio"] for k in ("left", "right")]),
-    ("flat-foot ratio L / R", lambda g: [g["legs"][k]["flat_foot_ratio"] for k in ("left", "right")],
-     lambda s: [s["legs"][k]["flat_foot_ratio"] for k in ("left", "right")]),
-    ("speed (m/s)", lambda g: g["speed_mps"], lambda s: s["speed_mps"]),
-    ("distance (m)", lambda g: g["distance_m"], lambda s: s["distance_m"]),
-    ("duty factor", lambda g: g["duty_factor"], lambda s: s["duty_factor"]),
-    ("cadence (steps/min)", lambda g: g["cadence_spm"], lambda s: s["cadence_spm"]),
+    ("PV1 / PV2 / PV3 left (%)", lambda g: g.legs["left"].pv),
+    ("PV1 / PV2 / PV3 right (%)", lambda g: g.legs["right"].pv),
+    ("PV1 asymmetry (left − right)", lambda g: g.symmetry.pv1_diff),
+    ("heel-strike ratio L / R", lambda g: [g.legs[k].heel_strike_ratio for k in LEGS]),
+    ("toe-off ratio L / R", lambda g: [g.legs[k].toe_off_ratio for k in LEGS]),
+    ("flat-foot ratio L / R", lambda g: [g.legs[k].flat_foot_ratio for k in LEGS]),
+    ("speed (m/s)", lambda g: g.speed_mps),
+    ("distance (m)", lambda g: g.distance_m),
+    ("duty factor", lambda g: g.duty_factor),
+    ("cadence (steps/min)", lambda g: g.cadence_spm),
     # Far from 1 when the feet land unevenly, as in a two-footed hop that meets every event target.
-    ("step-time ratio L / R", lambda g: g["symmetry"]["step_time_ratio"], lambda s: s["symmetry"]["step_time_ratio"]),
-    ("cost of transport", lambda g: g["cost_of_transport"], lambda s: s["cost_of_transport"]),
+    ("step-time ratio L / R", lambda g: g.symmetry.step_time_ratio),
+    ("cost of transport", lambda g: g.cost_of_transport),
     # Kinematic likeness against the bundled human trials (SPEC 2.6).
     *((f"{segment} waveform RMS (deg) / r, L / R",
-       (lambda seg: lambda g: [v for k in ("left", "right")
-                               for v in (g["legs"][k]["waveform_rms_deg"][seg], g["legs"][k]["waveform_r"][seg])])(segment),
-       (lambda seg: lambda s: [v for k in ("left", "right")
-                               for v in (s["legs"][k]["waveform_rms_deg"][seg], s["legs"][k]["waveform_r"][seg])])(segment))
+       (lambda seg: lambda g: [v for k in LEGS
+                               for v in (g.legs[k].waveform_rms_deg[seg], g.legs[k].waveform_r[seg])])(segment))
       for segment in ("thigh", "shank", "foot")),
-    ("knee peak (deg) L / R", lambda g: [g["legs"][k]["knee_peak_deg"] for k in ("left", "right")],
-     lambda s: [s["legs"][k]["knee_peak_deg"] for k in ("left", "right")]),
-    ("torso pitch mean / range (deg)", lambda g: [g["torso_pitch_mean_deg"], g["torso_pitch_range_deg"]],
-     lambda s: [s["torso_pitch_mean_deg"], s["torso_pitch_range_deg"]]),
+    ("knee peak (deg) L / R", lambda g: [g.legs[k].knee_peak_deg for k in LEGS]),
+    ("torso pitch mean / range (deg)", lambda g: [g.torso_pitch_mean_deg, g.torso_pitch_range_deg]),
 ]
+"""(label, value of a GaitReport): each row reads the mean report and its spread with the same getter."""
 
 
 def _fmt(mean, spread) -> str:
+    if isinstance(mean, list) and all(m is None for m in mean):
+        return "n/a"
     if isinstance(mean, list):
         return " / ".join(_fmt(m, s) for m, s in zip(mean, spread or [None] * len(mean)))
     if mean is None:
@@ -71,35 +69,37 @@ def _method(config) -> str:
 
 
 def main(args: list[str]) -> None:
-    groups: dict[str, list[dict]] = defaultdict(list)
+    groups: dict[str, list[GaitReport]] = defaultdict(list)
     label = None
     for arg in args:
         if arg.startswith("--method="):
             label = arg.split("=", 1)[1]
             continue
-        path = Path(arg)
-        if not (path / "evaluation" / "gait.json").is_file():
-            sys.exit(f"{path}: not evaluated yet; run: planargait evaluate {path} --episodes 5 --seed 0")
-        config = load_config_file(path / "config.toml")
-        groups[label or _method(config)].append(json.loads((path / "evaluation" / "gait.json").read_text()))
+        run = RunLayout(Path(arg))
+        if not run.evaluation.is_evaluation():
+            sys.exit(f"{run.path}: not evaluated yet; run: planargait evaluate {run.path} --episodes 5 --seed 0")
+        config = load_config_file(run.config)
+        groups[label or _method(config)].append(GaitReport.load(run.evaluation.gait))
     columns = sorted(groups)
     print("| measure | " + " | ".join(f"{c}, {len(groups[c])} seed{'s' if len(groups[c]) > 1 else ''}" for c in columns) + " |")
     print("|---|" + "---|" * len(columns))
-    engines = [aggregate(groups[c], source=c).get("engine") or "pybullet (before 0.3: not recorded)" for c in columns]
+    # Seeds of one method: the mean of their evaluations' means, spread = sd across seeds.
+    summaries = {c: GaitReport.from_dict(aggregate([g.to_dict() for g in groups[c]], source=c)) for c in columns}
+    engines = [summaries[c].engine or "pybullet (before 0.3: not recorded)" for c in columns]
     print("| physics engine | " + " | ".join(engines) + " |")
-    for label, get, get_spread in ROWS:
+    for label, get in ROWS:
         cells = []
         for column in columns:
-            summary = aggregate(groups[column], source=column)
+            summary = summaries[column]
             try:
-                cells.append(_fmt(get(summary), get_spread(summary["spread"])))
-            except (KeyError, TypeError):
+                cells.append(_fmt(get(summary), get(summary.spread)))
+            except (KeyError, TypeError, AttributeError):
                 cells.append("n/a")
         print(f"| {label} | " + " | ".join(cells) + " |")
     falls = []
     for column in columns:
-        counts = [g["falls"] for g in groups[column]]
-        falls.append(" + ".join(str(c) for c in counts) + f" of {sum(g['episodes'] for g in groups[column])}")
+        counts = [g.falls for g in groups[column]]
+        falls.append(" + ".join(str(c) for c in counts) + f" of {sum(g.episodes for g in groups[column])}")
     print("| episodes that fell (per seed) | " + " | ".join(falls) + " |")
     print()
     for key in ("proposed", "comparative", "human_hard", "human_soft"):
