@@ -198,10 +198,6 @@ class WalkerEnv(gym.Env):
         self.healthy_pitch = float(config.healthy_pitch)
         self.terminate_when_unhealthy = bool(config.terminate_when_unhealthy)
         self.walk_target = tuple(float(v) for v in config.walk_target)
-        self.target_speed_mps = config.target_speed_mps
-        self.max_double_support_s = config.max_double_support_s
-        self.knee_free_deg = float(config.knee_free_deg)
-        self.torso_free_deg = float(config.torso_free_deg)
         self.joint_limit_threshold = float(config.joint_limit_threshold)
         self.observation_clip = float(config.observation_clip)
         self.solver_iterations = int(config.solver_iterations)
