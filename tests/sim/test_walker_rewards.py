@@ -322,6 +322,12 @@ def test_free_ranges_are_checked(make_walker):
         make_walker(knee_free_deg=150.0)
     with pytest.raises(InputError, match="torso_free_deg"):
         make_walker(torso_free_deg=80.0)
+    with pytest.raises(InputError, match="cadence_min_spm and cadence_max_spm"):
+        make_walker(cadence_min_spm=130.0, cadence_max_spm=95.0)
+    with pytest.raises(InputError, match="knee_loading_free_deg"):
+        make_walker(knee_loading_free_deg=-1.0)
+    with pytest.raises(InputError, match="loading_s"):
+        make_walker(loading_s=0.0)
 
 
 def test_the_reward_tables_are_generated_from_the_registry():
@@ -459,3 +465,46 @@ def test_foot_slide_charges_a_dragged_foot_not_a_rolling_one():
     assert term(_step_input(4, contact=(False, False), points=feet(0.5, 0.7))) == 0.0
     # A jump of metres in one step (a glitch) costs at most the cap.
     assert term(_step_input(5, contact=(True, False), points=feet(5.0, 5.2))) == pytest.approx(-0.5 * 3.0)
+
+
+def test_cadence_known_answer():
+    import math
+
+    from planargait.gait.events import LegEvent
+    from planargait.sim.config import WalkerConfig
+    from planargait.sim.reward_terms import Cadence
+
+    config = WalkerConfig(control_dt=0.01, cadence_min_spm=100.0, cadence_max_spm=120.0)
+    term = Cadence(10.0, config, "rad")
+    left, right = (LegEvent(leg, "touchdown", "heel", 2, 0.0, 0.1) for leg in (0, 1))
+    assert term(_step_input(12, [left])) == 0.0  # the first touchdown: no step yet
+    assert term(_step_input(67, [right])) == 0.0  # 55 steps of 0.01 s: 109 steps/min, inside
+    assert term(_step_input(107, [left])) == pytest.approx(-10.0 * 4 * math.log(150 / 120))  # 0.4 s: 150/min
+    assert term(_step_input(207, [right])) == pytest.approx(-10.0)  # 1 s: 60/min, past the cap
+    assert term(_step_input(227, [right])) == 0.0  # the same leg again is step_rhythm's
+    term.reset()
+    assert term(_step_input(230, [left])) == 0.0
+
+
+def test_knee_loading_charges_a_bent_knee_only_early_in_stance():
+    from planargait.sim.config import KNEE_LIMIT_DEG, WalkerConfig
+    from planargait.sim.reward_terms import KneeLoading
+
+    config = WalkerConfig(control_dt=0.05, loading_s=0.1, knee_loading_free_deg=20.0)  # 2 control steps
+    term = KneeLoading(4.0, config, "rad")
+
+    def bent(step_index, contact, left_knee_deg):
+        step = _step_input(step_index, contact=contact)
+        step.elevation_deg[0] = (left_knee_deg, 0.0, 0.0)  # knee = thigh - shank elevation
+        step.elevation_deg[1] = (60.0, 0.0, 0.0)  # the right knee, bent, but its foot never touches
+        return term(step)
+
+    per_deg = -4.0 / (2.0 * (KNEE_LIMIT_DEG - 20.0))
+    assert bent(1, (False, False), 50.0) == 0.0  # in the air
+    assert bent(2, (True, False), 50.0) == pytest.approx(30.0 * per_deg)  # just landed, 30 deg past the free 20
+    assert bent(3, (True, False), 15.0) == 0.0  # straight enough
+    assert bent(4, (True, False), 50.0) == 0.0  # past loading_s: mid-stance is not watched
+    assert bent(5, (False, False), 50.0) == 0.0
+    assert bent(6, (True, False), 35.0) == pytest.approx(15.0 * per_deg)  # the next touchdown
+    term.reset()
+    assert bent(7, (True, False), 35.0) == pytest.approx(15.0 * per_deg)

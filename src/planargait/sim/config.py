@@ -60,6 +60,13 @@ class WalkerConfig:
                                     "grows linearly to w at healthy_pitch")
     min_swing_s: float = _f(0.3, "the shortest swing (liftoff to touchdown of one leg) that short_swing leaves free, "
                                  "s; shorter ones cost up to w (human swing at 1.2-1.4 m/s: about 0.4 s)")
+    cadence_min_spm: float = _f(95.0, "the slowest cadence that cadence leaves free, steps/min (human walking at "
+                                      "1.0-1.5 m/s: about 100-125)")
+    cadence_max_spm: float = _f(130.0, "the fastest cadence that cadence leaves free, steps/min")
+    knee_loading_free_deg: float = _f(25.0, "knee flexion that knee_loading leaves free in the loading of a stance, "
+                                            "deg (human: 15-20 at its peak, Perry & Burnfield 2010)")
+    loading_s: float = _f(0.15, "how long after a foot touches down knee_loading watches its knee, s (human: "
+                                "the first 10-15 % of a 1.1 s cycle)")
     joint_limit_threshold: float = _f(0.99, "scaled joint position counted as at the limit (the joint term)")
     observation_clip: float = _f(5.0, "observation bound")
     solver_iterations: int = _f(5, "PyBullet solver iterations (Gymperium's)")
@@ -93,6 +100,14 @@ class WalkerConfig:
         if not 0.0 <= self.torso_free_deg < math.degrees(self.healthy_pitch):
             raise InputError(f"torso_free_deg must lie in [0, {math.degrees(self.healthy_pitch):.1f}) deg (the alive "
                              f"test), got {self.torso_free_deg!r}")
+        if not 0.0 < self.cadence_min_spm < self.cadence_max_spm:
+            raise InputError(f"cadence_min_spm and cadence_max_spm must satisfy 0 < min < max steps/min, got "
+                             f"{self.cadence_min_spm!r} and {self.cadence_max_spm!r}")
+        if not 0.0 <= self.knee_loading_free_deg < KNEE_LIMIT_DEG:
+            raise InputError(f"knee_loading_free_deg must lie in [0, {KNEE_LIMIT_DEG:g}) deg, got "
+                             f"{self.knee_loading_free_deg!r}")
+        if not (math.isfinite(self.loading_s) and self.loading_s > 0):
+            raise InputError(f"loading_s must be a positive number of seconds, got {self.loading_s!r}")
         if self.max_episode_steps is not None and self.max_episode_steps < 1:
             raise InputError(f"max_episode_steps must be >= 1 or none, got {self.max_episode_steps}")
         if self.planar_min_samples < 1:

@@ -261,6 +261,64 @@ class FootSlide(TermCompute):
 FOOT_SLIDE_CAP_MPS = 3.0  # a physics glitch of one step costs no more than a fast drag
 
 
+class Cadence(TermCompute):
+    """Per touchdown after one of the other leg, the cadence of that step against a human band: a
+    shuffle steps too often, an over-stride or a long stance too rarely."""
+
+    def __init__(self, weight: float, config: WalkerConfig, planar_unit: str) -> None:
+        super().__init__(weight, config, planar_unit)
+        self.dt = float(config.control_dt)
+        self.band_spm = (float(config.cadence_min_spm), float(config.cadence_max_spm))
+        self.reset()
+
+    def reset(self) -> None:
+        self.last_touchdown = (-1, 0)  # (leg, control step); leg -1 before the first
+
+    def __call__(self, step: StepInput) -> float:
+        total = 0.0
+        for event in step.events:
+            if event.kind != "touchdown":
+                continue
+            when = step.step_index - event.delay_steps
+            last_leg, last_when = self.last_touchdown
+            self.last_touchdown = (event.leg, when)
+            if last_leg < 0 or last_leg == event.leg or when <= last_when:
+                continue  # step_rhythm charges a repeated leg
+            total -= self.weight * self.off_band(60.0 / ((when - last_when) * self.dt))
+        return total
+
+    def off_band(self, cadence_spm: float) -> float:
+        """0 inside the band, growing with the log ratio to its nearer edge: 1 at about 28 % outside."""
+        nearest = min(max(cadence_spm, self.band_spm[0]), self.band_spm[1])
+        return min(1.0, CADENCE_SLOPE * abs(math.log(cadence_spm / nearest)))
+
+
+CADENCE_SLOPE = 4.0  # per unit of |ln(cadence / band edge)|
+
+
+class KneeLoading(TermCompute):
+    """The knee of a foot that has just touched down: humans land on an almost straight knee and bend it
+    15-20 deg as the weight comes on; a walker that lands bent carries its weight on a flexed knee."""
+
+    def __init__(self, weight: float, config: WalkerConfig, planar_unit: str) -> None:
+        super().__init__(weight, config, planar_unit)
+        self.free_deg = float(config.knee_loading_free_deg)
+        self.loading_steps = float(config.loading_s) / float(config.control_dt)
+        self.reset()
+
+    def reset(self) -> None:
+        self.contact_steps = [0, 0]  # control steps each foot has been in raw contact, this one included
+
+    def __call__(self, step: StepInput) -> float:
+        excess = 0.0
+        for leg in (0, 1):
+            self.contact_steps[leg] = self.contact_steps[leg] + 1 if step.contact[leg] else 0
+            if 0 < self.contact_steps[leg] <= self.loading_steps:
+                knee_deg = step.elevation_deg[leg, 0] - step.elevation_deg[leg, 1]
+                excess += max(0.0, float(knee_deg) - self.free_deg)
+        return -self.weight * excess / (2.0 * (KNEE_LIMIT_DEG - self.free_deg))
+
+
 class Planar(TermCompute):
     """The paper's term: scored at each heel strike on the angles since that leg's last one."""
 

@@ -165,7 +165,7 @@ class WalkerEnv(gym.Env):
             reward_weights: ``{term: weight}`` overrides (terms: alive, progress,
                 joint, planar, electricity, torque, heel_bonus, pv3, foot_strike,
                 toe_off, step_rhythm, swing_rhythm, support, knee_range, plane_normal, torso_lean,
-                short_swing, foot_slide).
+                short_swing, foot_slide, cadence, knee_loading).
             config: the physics, sensing and reward-shape settings
                 (:class:`~planargait.sim.config.WalkerConfig`, whose fields document
                 each one); ``settings`` given by name override it, for example
