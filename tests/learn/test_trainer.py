@@ -64,6 +64,31 @@ def test_reinforce_resume_equals_an_uninterrupted_run(tmp_path):
     assert strip(_rows(straight.run)) == strip(_rows(second.run))
 
 
+def test_reinforce_stops_at_its_env_step_cap(tmp_path):
+    config = apply_overrides(TrainConfig(episodes=1000, envs=2), ["reinforce.max_env_steps=100"])
+    result = train(config, out=tmp_path / "run")
+    assert result.finished and 100 <= result.counters["env_steps"] < 100 + 2 * 1000
+    assert result.counters["episodes"] < 1000
+    rows = _rows(result.run)
+    assert len(rows) >= 2 and int(rows[-2]["env_steps"]) < 100 <= int(rows[-1]["env_steps"])  # the update that crossed it was the last
+    with pytest.raises(InputError, match="max_env_steps"):
+        apply_overrides(TrainConfig(), ["reinforce.max_env_steps=0"]).validate()
+
+
+def test_ramp_terms_scale_the_named_terms_in_every_env(tmp_path):
+    ramped = apply_overrides(TrainConfig(algo="ppo", steps=256, envs=3, vec_env="shared", vec_workers=1,
+                                         log_every_steps=64), [*TINY_SB3, 'ramp_terms=["alive"]', "ramp_steps=1000000000"])
+    rows = _rows(train(ramped, out=tmp_path / "ramped").run)
+    plain = _rows(train(apply_overrides(ramped, ["ramp_terms=[]", "ramp_steps=0"]), out=tmp_path / "plain").run)
+    alive = [float(r["reward_alive"]) for r in rows if r["reward_alive"] not in ("", "nan")]
+    assert alive and max(abs(a) for a in alive) < 1e-3  # 0 at the start, 256 steps into a ramp of 1e9
+    assert min(float(r["reward_alive"]) for r in plain if r["reward_alive"] not in ("", "nan")) > 5.0
+    with pytest.raises(InputError, match="ramp_terms"):
+        apply_overrides(TrainConfig(algo="ppo"), ['ramp_terms=["alive"]']).validate()
+    with pytest.raises(InputError, match="reward term in ramp_terms"):
+        apply_overrides(TrainConfig(algo="ppo", ramp_steps=10), ['ramp_terms=["nope"]']).validate()
+
+
 @pytest.mark.parametrize("algo", ["ppo", "sac"])
 def test_sb3_smoke(tmp_path, algo):
     config = apply_overrides(TrainConfig(algo=algo, steps=256, envs=2, log_every_steps=64), TINY_SB3)

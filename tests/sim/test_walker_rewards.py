@@ -508,3 +508,19 @@ def test_knee_loading_charges_a_bent_knee_only_early_in_stance():
     assert bent(6, (True, False), 35.0) == pytest.approx(15.0 * per_deg)  # the next touchdown
     term.reset()
     assert bent(7, (True, False), 35.0) == pytest.approx(15.0 * per_deg)
+
+
+def test_term_scales_multiply_what_a_term_pays(make_walker):
+    from planargait.errors import InputError
+
+    env = make_walker(reward="humanlike")
+    env.reset(seed=0)
+    _, _, _, _, full = env.step(np.zeros(6))
+    env.reset(seed=0)
+    env.set_term_scales({"alive": 0.25, "planar": 0.0})
+    _, reward, _, _, scaled = env.step(np.zeros(6))
+    assert scaled["reward_alive"] == pytest.approx(0.25 * full["reward_alive"]) and full["reward_alive"] != 0
+    assert scaled["reward_progress"] == full["reward_progress"]
+    assert reward == pytest.approx(sum(v for k, v in scaled.items() if k.startswith("reward_")))
+    with pytest.raises(InputError, match="reward term"):
+        env.set_term_scales({"nope": 1.0})

@@ -68,6 +68,8 @@ class ReinforceConfig:
                                           "false keeps its sign, which one episode per update needs")
     max_grad_norm: float = _f(0.5, "clip gradient norms to this value; 0 = no clipping (open; off before 0.3)")
     normalize_obs: bool = _f(True, "running mean/std observation normalisation (open; off before 0.3)")
+    max_env_steps: int | None = _f(None, "stop also after this many env steps, whichever of it and episodes comes "
+                                         "first (none: episodes only; issue 14's budget and the matrix's: 20M)")
 
 
 LEGACY_REINFORCE: dict[str, Any] = {
@@ -164,6 +166,9 @@ class TrainConfig:
     init_from: str = _f("", "ppo/sac warm start: the weights and observation normaliser of a policy.safetensors, run "
                             "folder or shipped walker name (same learner and network); counters start at 0")
     reward_weights: dict = _f({}, "reward weight overrides by term name, e.g. planar = 5.0")
+    ramp_terms: list = _f([], "ppo/sac: reward terms whose weights rise linearly from 0 to their value over the first "
+                              "ramp_steps env steps (a walk is learnt first, then shaped)")
+    ramp_steps: int = _f(0, "ppo/sac: env steps over which the ramp_terms reach their weights")
     env: WalkerConfig = field(default_factory=WalkerConfig, metadata={
         "help": "walker settings (planargait.sim.config.WalkerConfig)"})
     reinforce: ReinforceConfig = field(default_factory=ReinforceConfig, metadata={"help": "REINFORCE settings"})
@@ -184,6 +189,12 @@ class TrainConfig:
         for term in self.reward_weights:
             if term not in TERM_NAMES:
                 raise unknown_name("reward term", term, TERM_NAMES)
+        for term in self.ramp_terms:
+            if term not in TERM_NAMES:
+                raise unknown_name("reward term in ramp_terms", term, TERM_NAMES)
+        if self.ramp_terms and (self.ramp_steps < 1 or self.algo == "reinforce"):
+            raise InputError("ramp_terms needs ramp_steps >= 1 and algo ppo or sac (REINFORCE keeps the paper's fixed "
+                             f"reward), got ramp_steps = {self.ramp_steps}, algo = {self.algo}")
         for name, minimum in (("episodes", 1), ("steps", 1), ("envs", 1), ("keep_checkpoints", 1),
                               ("log_every_steps", 1), ("torch_threads", 1), ("update_threads", 0)):
             if getattr(self, name) < minimum:
@@ -202,6 +213,8 @@ class TrainConfig:
                              f"got {self.vec_workers}")
         if self.vec_main_envs < 0 or self.vec_main_envs > self.envs - self.vec_workers:
             raise InputError(f"vec_main_envs must be in 0..{self.envs - self.vec_workers}, got {self.vec_main_envs}")
+        if self.reinforce.max_env_steps is not None and self.reinforce.max_env_steps < 1:
+            raise InputError(f"reinforce.max_env_steps must be >= 1 or none, got {self.reinforce.max_env_steps}")
         if self.reinforce.activation not in ("tanh", "relu", "elu"):
             raise unknown_name("activation", self.reinforce.activation, ("tanh", "relu", "elu"))
         if self.reinforce.loss_reduction not in ("sum", "mean"):
@@ -306,14 +319,15 @@ def _apply(target: Any, data: dict[str, Any], prefix: str, source: str) -> None:
 
 
 def dict_to_toml(data: dict[str, Any]) -> str:
-    """Serialise nested dicts of scalars and lists to TOML (tables after scalars)."""
+    """Serialise nested dicts of scalars and lists to TOML (tables after scalars; TOML has no null, so a
+    None is left out, and reads back as the field's default)."""
     lines: list[str] = []
     _toml_table(data, [], lines)
     return "\n".join(lines).strip() + "\n"
 
 
 def _toml_table(data: dict[str, Any], path: list[str], lines: list[str]) -> None:
-    scalars = {k: v for k, v in data.items() if not isinstance(v, dict)}
+    scalars = {k: v for k, v in data.items() if not isinstance(v, dict) and v is not None}
     tables = {k: v for k, v in data.items() if isinstance(v, dict)}
     if path and (scalars or not tables):
         lines.append(f"\n[{'.'.join(path)}]")

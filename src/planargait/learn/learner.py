@@ -29,6 +29,9 @@ class Learner(Protocol):
         """Train until the config's budget or a stop request, recording rows and periodic checkpoints
         through ``session``; raises :class:`~planargait.errors.TrainingDiverged` on NaN/Inf."""
 
+    def finished(self) -> bool:
+        """Whether the budget is spent (a stop request ends ``learn`` earlier)."""
+
     def state_dict(self) -> dict[str, Any]:
         """Everything a resume needs (``algo``, ``obs_dim``, ``act_dim``, ``counters`` and the learner's own)."""
 

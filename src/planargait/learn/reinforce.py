@@ -562,7 +562,7 @@ class ReinforceLearner:
             def collect(seeds: list[int]) -> list[Episode]:
                 return collect_episodes(envs[:len(seeds)], self.algorithm, seeds)
         try:
-            while counters["episodes"] < config.episodes and not session.stop.requested:
+            while not self.finished() and not session.stop.requested:
                 batch = min(config.envs, config.episodes - counters["episodes"])
                 seeds = [episode_seed(config.seed, counters["episodes"] + k) for k in range(batch)]
                 episodes = collect(seeds)
@@ -579,6 +579,11 @@ class ReinforceLearner:
         finally:
             for closer in closers:
                 closer.close()
+
+    def finished(self) -> bool:
+        cap = self.config.reinforce.max_env_steps
+        return self.counters["episodes"] >= self.config.episodes or (
+            cap is not None and self.counters["env_steps"] >= cap)
 
     def _diverged(self, session, what: str) -> TrainingDiverged:
         """Write a final checkpoint if the learner is still valid, and say where to resume from."""

@@ -147,6 +147,13 @@ class _RunCallback(BaseCallback):
     def _on_training_start(self) -> None:
         self.term_sums = np.zeros((self.training_env.num_envs, len(TERM_NAMES)))
         self.last_row_step = self.num_timesteps
+        self._on_rollout_start()
+
+    def _on_rollout_start(self) -> None:
+        config = self.learner.config
+        if config.ramp_terms:
+            scale = min(1.0, self.num_timesteps / config.ramp_steps)
+            self.training_env.env_method("set_term_scales", dict.fromkeys(config.ramp_terms, scale))
 
     def _on_rollout_end(self) -> None:
         self.learner.counters["updates"] += 1
@@ -246,6 +253,9 @@ class SB3Learner:
                 f"--resume {run.path}"
             )
         callback.write_row()
+
+    def finished(self) -> bool:
+        return self.counters["env_steps"] >= self.config.steps
 
     def state_dict(self) -> dict:
         return _sb3_state(self.config, self.model, self.venv, self.counters, self.obs_dim, self.act_dim)

@@ -61,7 +61,7 @@ def train(config: TrainConfig, out: str | Path | None = None, resume: str | Path
             session.close()
     finally:
         learner.close()
-    return TrainResult(run, _done(learner) >= total, session.stop.signal_name, dict(learner.counters),
+    return TrainResult(run, learner.finished(), session.stop.signal_name, dict(learner.counters),
                        session.checkpoint_s, session.wall_time_s)
 
 

@@ -232,6 +232,7 @@ class WalkerEnv(gym.Env):
         self._w = dict(self.reward_config.weights)
         self._terms = build_terms(self.reward_config, config)
         self._term_keys = [f"reward_{term.name}" for term in self._terms]
+        self._term_scales = [1.0] * len(self._terms)
         self._events = StreamingContactEvents(n_legs=2, min_hold_steps=self.min_hold_steps)
 
         self._physics = None
@@ -390,6 +391,14 @@ class WalkerEnv(gym.Env):
             "physics_blowup": blowup,
         }
 
+    def set_term_scales(self, scales: dict[str, float]) -> None:
+        """Multiply the named terms' weights by ``scales[name]`` from the next step on (the others by 1): a
+        curriculum over the reward (``TrainConfig.ramp_terms``). Unknown names are an error."""
+        unknown = set(scales) - set(TERM_NAMES)
+        if unknown:
+            raise unknown_name("reward term", sorted(unknown)[0], TERM_NAMES)
+        self._term_scales = [float(scales.get(term.name, 1.0)) for term in self._terms]
+
     # ---------------------------------------------------------------- gym API
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -482,8 +491,8 @@ class WalkerEnv(gym.Env):
         events = self._events.update(sense.contact, sense.s_min, sense.s_max)
         step = StepInput(self._step_index, actions, sense.qd, sense.elevation, pitch, healthy, advance_m, n_joint,
                          sense.contact, events, sense.points)
-        for key, term in zip(self._term_keys, self._terms):
-            terms[key] = term(step)
+        for key, term, scale in zip(self._term_keys, self._terms, self._term_scales):
+            terms[key] = term(step) * scale
 
         reward = float(sum(terms.values()))
         terminated = self.terminate_when_unhealthy and not healthy
