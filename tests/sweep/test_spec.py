@@ -29,6 +29,15 @@ def test_shipped_sweeps_parse_at_both_scales():
     assert len(smoke.trials) == 4 and smoke.trials[0].config.steps == 32768 and smoke.eval_episodes == 1
     ablation = load_sweep("sweeps/ablation.toml")
     assert {t.config.preset for t in ablation.trials} == {"proposed", "planar_deg", "heel_bonus", "pv3", "comparative"}
+    matrix = load_sweep("sweeps/matrix_ppo.toml")
+    assert len(matrix.trials) == 35 and matrix.records_prefix == "matrix-ppo" and matrix.eval_seed == 1000
+    off = [t for t in matrix.trials if t.params["condition"] == "humanlike_no_planar"]
+    assert off and all(t.config.reward_weights == {"planar": 0.0} and t.config.ppo.mirror_policy for t in off)
+    reinforce = load_sweep("sweeps/matrix_reinforce.toml")
+    assert len(reinforce.trials) == 10 and reinforce.trials[0].config.reinforce.max_env_steps == 20_000_000
+    for name in ("matrix_ppo", "matrix_reinforce", "reinforce_ablation"):
+        assert load_sweep(f"sweeps/{name}.toml").records_prefix  # a smoke run must not write the real records
+        assert load_sweep(f"sweeps/{name}.toml", smoke=True).records_prefix is None
 
 
 def test_conditions_change_one_thing_each_and_cross_the_grid():

@@ -21,6 +21,7 @@
     seed = 0
     [records]                   # optional: every finished trial writes its record, named
     prefix = "paper"            # prefix-<trial id>, into --records; a recorded trial is skipped
+                                # (not with --smoke, which records nothing)
     [smoke]                     # --smoke: these settings on top, for a run in minutes
     steps = 2048
     grid = { seed = [0, 1] }
@@ -155,7 +156,10 @@ def _table(data: dict[str, Any], key: str, source: str) -> dict[str, Any]:
 
 
 def _apply_smoke(data: dict[str, Any], source: str) -> dict[str, Any]:
+    """The ``[smoke]`` settings on top; a smoke run writes no records (a committed record
+    makes the real sweep skip its trial)."""
     smoke = _table(data, "smoke", source)
+    data.pop("records", None)
     for key, value in smoke.items():
         if key in ("grid", "evaluate", "random"):
             if not isinstance(value, dict):
