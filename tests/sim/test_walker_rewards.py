@@ -398,6 +398,7 @@ def test_every_term_is_its_registry_class_and_resets_to_a_fresh_state(make_walke
 
     env._terms.append(Recorder(0.0, env.config, "rad"))
     env._term_keys.append("recorded")
+    env._term_scales.append(1.0)
     policy = load_policy(resolve_policy_source("humanlike-ppo"))
     obs, _ = env.reset(seed=0)
     for _ in range(400):
@@ -524,3 +525,21 @@ def test_term_scales_multiply_what_a_term_pays(make_walker):
     assert reward == pytest.approx(sum(v for k, v in scaled.items() if k.startswith("reward_")))
     with pytest.raises(InputError, match="reward term"):
         env.set_term_scales({"nope": 1.0})
+
+
+def test_support_flicker_steps_close_the_shuffle_loophole():
+    from planargait.sim.config import WalkerConfig
+    from planargait.sim.reward_terms import Support
+
+    both, flicker = (True, True), (True, False)
+    shuffle = [both, both, both, flicker, both, both, both, flicker, both, both]
+
+    def paid(flicker_steps):
+        config = WalkerConfig(control_dt=0.1, max_double_support_s=0.35, support_flicker_steps=flicker_steps)
+        term = Support(1.0, config, "rad")
+        return [term(_step_input(i, contact=c)) for i, c in enumerate(shuffle)]
+
+    # Raw contact (the old behaviour): each one-step lift restarts the clock, so the shuffle is paid.
+    assert paid(1) == [1, 1, 1, 0, 1, 1, 1, 0, 1, 1]
+    # Debounced: a lift shorter than 3 steps does not end double support; past 0.35 s it costs w.
+    assert paid(3) == [1, 1, 1, -1, -1, -1, -1, -1, -1, -1]

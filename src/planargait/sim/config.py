@@ -54,6 +54,9 @@ class WalkerConfig:
                                               "progress pays up to it and loses as much above it")
     max_double_support_s: float | None = _f(None, "none (support pays for any double support), or the longest "
                                                   "double support it pays for; past it -w a step")
+    support_flicker_steps: int = _f(1, "a foot off the ground for fewer control steps than this does not end the "
+                                       "double support that max_double_support_s times (1: any lift ends it, the "
+                                       "behaviour of earlier runs; min_hold_steps closes a shuffle's loophole)")
     knee_free_deg: float = _f(75.0, "knee flexion (thigh - shank elevation) that knee_range leaves free, deg; past "
                                     "it the penalty grows linearly to w at the 140 deg limit")
     torso_free_deg: float = _f(5.0, "torso pitch (either way) that torso_lean leaves free, deg; past it the penalty "
@@ -95,6 +98,8 @@ class WalkerConfig:
             value = getattr(self, name)
             if value is not None and not (math.isfinite(value) and value > 0):
                 raise InputError(f"{name} must be a positive number or none, got {value!r}")
+        if self.support_flicker_steps < 1:
+            raise InputError(f"support_flicker_steps must be >= 1, got {self.support_flicker_steps}")
         if not 0.0 <= self.knee_free_deg < KNEE_LIMIT_DEG:
             raise InputError(f"knee_free_deg must lie in [0, {KNEE_LIMIT_DEG:g}) deg, got {self.knee_free_deg!r}")
         if not 0.0 <= self.torso_free_deg < math.degrees(self.healthy_pitch):

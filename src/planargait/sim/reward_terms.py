@@ -114,18 +114,28 @@ class TorsoLean(TermCompute):
 
 
 class Support(TermCompute):
+    """Pays single and double support, charges flight and (with ``max_double_support_s``) long double
+    support. A foot off the ground for fewer than ``support_flicker_steps`` control steps does not end
+    double support: otherwise a shuffle that flickers a foot restarts the clock and is paid for
+    standing on both feet."""
+
     def __init__(self, weight: float, config: WalkerConfig, planar_unit: str) -> None:
         super().__init__(weight, config, planar_unit)
         self.dt = float(config.control_dt)
         self.max_double_support_s = config.max_double_support_s
-        self.double_support_steps = 0
+        self.flicker_steps = int(config.support_flicker_steps)
+        self.reset()
 
     def reset(self) -> None:
         self.double_support_steps = 0
+        self.off_steps = [self.flicker_steps, self.flicker_steps]  # control steps each foot has been off
 
     def __call__(self, step: StepInput) -> float:
         feet = sum(map(bool, step.contact))
-        self.double_support_steps = self.double_support_steps + 1 if feet == 2 else 0
+        for leg in (0, 1):
+            self.off_steps[leg] = 0 if step.contact[leg] else self.off_steps[leg] + 1
+        both_down = all(off < self.flicker_steps for off in self.off_steps)
+        self.double_support_steps = self.double_support_steps + 1 if both_down else 0
         if self.max_double_support_s is not None and self.double_support_steps * self.dt > self.max_double_support_s:
             feet = 0
         return self.weight * (feet - 1)
