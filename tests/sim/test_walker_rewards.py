@@ -419,12 +419,13 @@ def test_every_term_is_its_registry_class_and_resets_to_a_fresh_state(make_walke
     assert {"planar", "pv3", "plane_normal", "step_rhythm", "swing_rhythm", "support", "heel_bonus"} <= paid
 
 
-def _step_input(step_index, events=(), contact=(False, False), points=None):
+def _step_input(step_index, events=(), contact=(False, False), points=None, s_max=(1.0, 1.0)):
     from planargait.sim.reward_terms import StepInput
 
     points = np.zeros((2, 5, 3)) if points is None else points
+    s_max = [s if c else np.nan for s, c in zip(s_max, contact)]
     return StepInput(step_index, [0.0] * 6, [0.0] * 6, np.zeros((2, 3)), 0.0, True, 0.0, 0, contact, tuple(events),
-                     points)
+                     points, s_max)
 
 
 def test_short_swing_known_answer():
@@ -543,3 +544,20 @@ def test_support_flicker_steps_close_the_shuffle_loophole():
     assert paid(1) == [1, 1, 1, 0, 1, 1, 1, 0, 1, 1]
     # Debounced: a lift shorter than 3 steps does not end double support; past 0.35 s it costs w.
     assert paid(3) == [1, 1, 1, -1, -1, -1, -1, -1, -1, -1]
+
+
+def test_heel_rock_charges_a_stance_on_the_heel_after_loading():
+    from planargait.sim.config import WalkerConfig
+    from planargait.sim.reward_terms import HeelRock
+
+    term = HeelRock(2.0, WalkerConfig(control_dt=0.05, loading_s=0.1), "rad")  # 2 steps free
+    heel, flat = 0.2, 0.9
+    stance = [((True, False), (heel, 1.0)), ((True, False), (heel, 1.0)), ((True, False), (heel, 1.0)),
+              ((True, True), (flat, heel)), ((False, True), (1.0, heel)), ((False, True), (1.0, heel)),
+              ((False, True), (1.0, heel))]
+    paid = [term(_step_input(i, contact=c, s_max=s)) for i, (c, s) in enumerate(stance)]
+    # Left: on its heel for steps 0-2, charged from its third step of contact; then flat. Right lands
+    # at step 3 and rests on its heel: free for 2 steps, then charged.
+    assert paid == [0.0, 0.0, -2.0, 0.0, 0.0, -2.0, -2.0]
+    term.reset()
+    assert term(_step_input(9, contact=(True, True), s_max=(heel, heel))) == 0.0

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from planargait.gait.accumulator import PlanarAccumulator
+from planargait.gait.events import HEEL_MAX_S
 from planargait.sim.config import KNEE_LIMIT_DEG, WalkerConfig
 
 
@@ -35,6 +36,7 @@ class StepInput:
     contact: Sequence[bool]  # raw, per leg
     events: tuple  # LegEvent confirmed this step
     points: np.ndarray  # (2, 5, 3): hip, knee, ankle, heel, toe per leg, world m
+    contact_s_max: Sequence[float]  # per leg, the toe-most contact along the foot, 0 heel .. 1 toe (NaN: none)
     scores: list[tuple[str, int, Any]] = field(default_factory=list)  # cycle terms add (name, leg, CycleScore)
 
 
@@ -269,6 +271,27 @@ class FootSlide(TermCompute):
 
 
 FOOT_SLIDE_CAP_MPS = 3.0  # a physics glitch of one step costs no more than a fast drag
+
+
+class HeelRock(TermCompute):
+    """A stance spent on the heel alone, the toe held up: humans bring the foot flat within about
+    0.1 s of heel strike (the end of loading response) and stay on it until heel off."""
+
+    def __init__(self, weight: float, config: WalkerConfig, planar_unit: str) -> None:
+        super().__init__(weight, config, planar_unit)
+        self.free_steps = float(config.loading_s) / float(config.control_dt)
+        self.reset()
+
+    def reset(self) -> None:
+        self.contact_steps = [0, 0]
+
+    def __call__(self, step: StepInput) -> float:
+        rocking = 0
+        for leg in (0, 1):
+            self.contact_steps[leg] = self.contact_steps[leg] + 1 if step.contact[leg] else 0
+            on_heel_alone = step.contact[leg] and step.contact_s_max[leg] <= HEEL_MAX_S
+            rocking += int(on_heel_alone and self.contact_steps[leg] > self.free_steps)
+        return -self.weight * rocking
 
 
 class Cadence(TermCompute):

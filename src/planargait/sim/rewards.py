@@ -86,6 +86,8 @@ TERMS: tuple[RewardTerm, ...] = (
     RewardTerm("knee_loading", 5.0, "-w x mean over legs of max(0, knee - knee_loading_free_deg)/(140 - free) while "
                                     "that foot has touched for at most loading_s (raw contact), knee in deg",
                t.KneeLoading),
+    RewardTerm("heel_rock", 1.0, "-w per foot and step on its heel alone (contact only in the heel third) once it "
+                                 "has touched for longer than loading_s: a stance on the heel, toe up", t.HeelRock),
 )
 TERM_NAMES = tuple(term.name for term in TERMS)
 DEFAULT_WEIGHTS = {term.name: term.default_weight for term in TERMS}

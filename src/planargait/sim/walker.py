@@ -165,7 +165,7 @@ class WalkerEnv(gym.Env):
             reward_weights: ``{term: weight}`` overrides (terms: alive, progress,
                 joint, planar, electricity, torque, heel_bonus, pv3, foot_strike,
                 toe_off, step_rhythm, swing_rhythm, support, knee_range, plane_normal, torso_lean,
-                short_swing, foot_slide, cadence, knee_loading).
+                short_swing, foot_slide, cadence, knee_loading, heel_rock).
             config: the physics, sensing and reward-shape settings
                 (:class:`~planargait.sim.config.WalkerConfig`, whose fields document
                 each one); ``settings`` given by name override it, for example
@@ -490,7 +490,7 @@ class WalkerEnv(gym.Env):
         self._step_index += 1
         events = self._events.update(sense.contact, sense.s_min, sense.s_max)
         step = StepInput(self._step_index, actions, sense.qd, sense.elevation, pitch, healthy, advance_m, n_joint,
-                         sense.contact, events, sense.points)
+                         sense.contact, events, sense.points, sense.s_max)
         for key, term, scale in zip(self._term_keys, self._terms, self._term_scales):
             terms[key] = term(step) * scale
 
