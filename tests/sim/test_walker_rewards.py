@@ -481,9 +481,11 @@ def test_cadence_known_answer():
     left, right = (LegEvent(leg, "touchdown", "heel", 2, 0.0, 0.1) for leg in (0, 1))
     assert term(_step_input(12, [left])) == 0.0  # the first touchdown: no step yet
     assert term(_step_input(67, [right])) == 0.0  # 55 steps of 0.01 s: 109 steps/min, inside
-    assert term(_step_input(107, [left])) == pytest.approx(-10.0 * 4 * math.log(150 / 120))  # 0.4 s: 150/min
-    assert term(_step_input(207, [right])) == pytest.approx(-10.0)  # 1 s: 60/min, past the cap
+    # 0.4 s: 150/min, charged for the 0.4 s it lasted
+    assert term(_step_input(107, [left])) == pytest.approx(-10.0 * 4 * math.log(150 / 120) * 0.4)
+    assert term(_step_input(207, [right])) == pytest.approx(-10.0 * 1.0)  # 1 s: 60/min, past the cap
     assert term(_step_input(227, [right])) == 0.0  # the same leg again is step_rhythm's
+    assert term(_step_input(377, [left])) == pytest.approx(-10.0 * 1.5)  # 1.5 s: 40/min, w a second
     term.reset()
     assert term(_step_input(230, [left])) == 0.0
 

@@ -296,7 +296,8 @@ class HeelRock(TermCompute):
 
 class Cadence(TermCompute):
     """Per touchdown after one of the other leg, the cadence of that step against a human band: a
-    shuffle steps too often, an over-stride or a long stance too rarely."""
+    shuffle steps too often, an over-stride or a long stance too rarely. The charge is per second of
+    the step, so that fewer, longer steps off the band cost as much per second as many short ones."""
 
     def __init__(self, weight: float, config: WalkerConfig, planar_unit: str) -> None:
         super().__init__(weight, config, planar_unit)
@@ -317,7 +318,8 @@ class Cadence(TermCompute):
             self.last_touchdown = (event.leg, when)
             if last_leg < 0 or last_leg == event.leg or when <= last_when:
                 continue  # step_rhythm charges a repeated leg
-            total -= self.weight * self.off_band(60.0 / ((when - last_when) * self.dt))
+            step_s = (when - last_when) * self.dt
+            total -= self.weight * self.off_band(60.0 / step_s) * step_s
         return total
 
     def off_band(self, cadence_spm: float) -> float:

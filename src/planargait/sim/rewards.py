@@ -80,9 +80,9 @@ TERMS: tuple[RewardTerm, ...] = (
                                     "to touchdown of that leg, s)", t.ShortSwing),
     RewardTerm("foot_slide", 0.5, "-w x sum over feet in raw contact of the foot's forward speed, the slower of its "
                                   "heel and toe (a rolling foot keeps one still), m/s, each at most 3", t.FootSlide),
-    RewardTerm("cadence", 10.0, "per touchdown after one of the other leg: -w x min(1, 4 |ln(c / c')|), c = 60 / step "
-                                "time (steps/min), c' the nearer edge of [cadence_min_spm, cadence_max_spm] (0 "
-                                "inside)", t.Cadence),
+    RewardTerm("cadence", 10.0, "per touchdown after one of the other leg: -w x T x min(1, 4 |ln(c / c')|), T the "
+                                "step time (s), c = 60 / T (steps/min), c' the nearer edge of [cadence_min_spm, "
+                                "cadence_max_spm] (0 inside)", t.Cadence),
     RewardTerm("knee_loading", 5.0, "-w x mean over legs of max(0, knee - knee_loading_free_deg)/(140 - free) while "
                                     "that foot has touched for at most loading_s (raw contact), knee in deg",
                t.KneeLoading),
