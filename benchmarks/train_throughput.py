@@ -90,7 +90,9 @@ def main() -> None:
         pooled_rate, _ = training_steps_per_s(
             TrainConfig(algo="reinforce", episodes=800, **pooled), Path(tmp) / "reinforce8_shared")
         pooled_long_rate, _ = training_steps_per_s(
-            TrainConfig(algo="reinforce", episodes=max(args.steps // 1000, 16), **pooled,
+            # Four updates of 8: the rate is taken between the first and last rows, and with two
+            # updates (16 episodes, before session 6) that was a single update.
+            TrainConfig(algo="reinforce", episodes=max(args.steps // 1000, 32), **pooled,
                         env={"terminate_when_unhealthy": False}), Path(tmp) / "reinforce8_shared_long")
         if args.only == "reinforce":
             _print_reinforce(random_rate, random_long, reinforce_rate, batched_rate, long_rate, pooled_rate,
