@@ -273,6 +273,20 @@ class FootSlide(TermCompute):
 FOOT_SLIDE_CAP_MPS = 3.0  # a physics glitch of one step costs no more than a fast drag
 
 
+class StanceClock:
+    """Control steps each foot has been in raw contact, this one included (0 in the air)."""
+
+    def __init__(self) -> None:
+        self.reset()
+
+    def reset(self) -> None:
+        self.steps = [0, 0]
+
+    def update(self, contact: Sequence[bool]) -> list[int]:
+        self.steps = [steps + 1 if touching else 0 for steps, touching in zip(self.steps, contact)]
+        return self.steps
+
+
 class HeelRock(TermCompute):
     """A stance spent on the heel alone, the toe held up: humans bring the foot flat within about
     0.1 s of heel strike (the end of loading response) and stay on it until heel off."""
@@ -280,17 +294,17 @@ class HeelRock(TermCompute):
     def __init__(self, weight: float, config: WalkerConfig, planar_unit: str) -> None:
         super().__init__(weight, config, planar_unit)
         self.free_steps = float(config.loading_s) / float(config.control_dt)
-        self.reset()
+        self.stance = StanceClock()
 
     def reset(self) -> None:
-        self.contact_steps = [0, 0]
+        self.stance.reset()
 
     def __call__(self, step: StepInput) -> float:
         rocking = 0
+        contact_steps = self.stance.update(step.contact)
         for leg in (0, 1):
-            self.contact_steps[leg] = self.contact_steps[leg] + 1 if step.contact[leg] else 0
             on_heel_alone = step.contact[leg] and step.contact_s_max[leg] <= HEEL_MAX_S
-            rocking += int(on_heel_alone and self.contact_steps[leg] > self.free_steps)
+            rocking += int(on_heel_alone and contact_steps[leg] > self.free_steps)
         return -self.weight * rocking
 
 
@@ -339,16 +353,16 @@ class KneeLoading(TermCompute):
         super().__init__(weight, config, planar_unit)
         self.free_deg = float(config.knee_loading_free_deg)
         self.loading_steps = float(config.loading_s) / float(config.control_dt)
-        self.reset()
+        self.stance = StanceClock()
 
     def reset(self) -> None:
-        self.contact_steps = [0, 0]  # control steps each foot has been in raw contact, this one included
+        self.stance.reset()
 
     def __call__(self, step: StepInput) -> float:
         excess = 0.0
+        contact_steps = self.stance.update(step.contact)
         for leg in (0, 1):
-            self.contact_steps[leg] = self.contact_steps[leg] + 1 if step.contact[leg] else 0
-            if 0 < self.contact_steps[leg] <= self.loading_steps:
+            if 0 < contact_steps[leg] <= self.loading_steps:
                 knee_deg = step.elevation_deg[leg, 0] - step.elevation_deg[leg, 1]
                 excess += max(0.0, float(knee_deg) - self.free_deg)
         return -self.weight * excess / (2.0 * (KNEE_LIMIT_DEG - self.free_deg))

@@ -162,10 +162,8 @@ class WalkerEnv(gym.Env):
         Args:
             reward: preset, one of ``proposed``, ``comparative``, ``planar_deg``,
                 ``heel_bonus``, ``pv3``, ``humanlike``.
-            reward_weights: ``{term: weight}`` overrides (terms: alive, progress,
-                joint, planar, electricity, torque, heel_bonus, pv3, foot_strike,
-                toe_off, step_rhythm, swing_rhythm, support, knee_range, plane_normal, torso_lean,
-                short_swing, foot_slide, cadence, knee_loading, heel_rock).
+            reward_weights: ``{term: weight}`` overrides, by the names of
+                :data:`planargait.sim.rewards.TERMS` (the table of reward terms in the class docstring).
             config: the physics, sensing and reward-shape settings
                 (:class:`~planargait.sim.config.WalkerConfig`, whose fields document
                 each one); ``settings`` given by name override it, for example
