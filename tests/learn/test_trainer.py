@@ -383,6 +383,22 @@ def test_update_threads_apply_to_the_update_and_not_to_collection():
     assert seen == [before, before + 1] and torch.get_num_threads() == before
 
 
+@pytest.mark.parametrize("decay_from, lr_at_quarter_left", [(0.0, 2.5e-4), (0.5, 5e-4), (0.9, 1e-3)])
+def test_learning_rate_holds_then_decays_linearly_to_zero(decay_from, lr_at_quarter_left):
+    from planargait.learn.sb3 import linear_schedule
+
+    schedule = linear_schedule(1e-3, decay_from)
+    assert schedule(1.0) == pytest.approx(1e-3)
+    assert schedule(1.0 - decay_from) == pytest.approx(1e-3)
+    assert schedule(0.25) == pytest.approx(lr_at_quarter_left)
+    assert schedule(0.0) == 0.0
+
+
+def test_learning_rate_decay_from_outside_the_run_is_an_input_error():
+    with pytest.raises(InputError, match="learning_rate_decay_from must be in"):
+        apply_overrides(TrainConfig(algo="ppo"), ["ppo.learning_rate_decay_from=1.0"])
+
+
 @pytest.mark.parametrize("decay, fused", [(False, False), (True, True)])
 def test_learning_rate_decay_and_fused_adam_reach_the_ppo_model(decay, fused):
     from planargait.learn.sb3 import build_model, build_vec_env

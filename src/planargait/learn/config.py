@@ -102,6 +102,8 @@ class PPOConfig:
 
     learning_rate: float = _f(3e-5, "Adam learning rate (Zoo: 3e-5)")
     learning_rate_decay: bool = _f(False, "decay the learning rate linearly to 0 over the run (Zoo: constant)")
+    learning_rate_decay_from: float = _f(0.0, "with learning_rate_decay: the fraction of the run at the full rate "
+                                              "before the linear decay to 0 starts (0: decay from the first step)")
     fused_adam: bool = _f(False, "Adam as one fused kernel: the same update, rounded differently, with an "
                                  "optimiser step about 2.5x faster (not in the Zoo)")
     n_steps: int = _f(512, "rollout length per environment (Zoo: 512)")
@@ -213,6 +215,8 @@ class TrainConfig:
                              f"got {self.vec_workers}")
         if self.vec_main_envs < 0 or self.vec_main_envs > self.envs - self.vec_workers:
             raise InputError(f"vec_main_envs must be in 0..{self.envs - self.vec_workers}, got {self.vec_main_envs}")
+        if not 0.0 <= self.ppo.learning_rate_decay_from < 1.0:
+            raise InputError(f"ppo.learning_rate_decay_from must be in [0, 1), got {self.ppo.learning_rate_decay_from}")
         if self.reinforce.max_env_steps is not None and self.reinforce.max_env_steps < 1:
             raise InputError(f"reinforce.max_env_steps must be >= 1 or none, got {self.reinforce.max_env_steps}")
         if self.reinforce.activation not in ("tanh", "relu", "elu"):

@@ -37,11 +37,11 @@ _LOSS_KEYS = {
 WARM_START_OBS_COUNT = 1e5
 
 
-def linear_schedule(initial: float):
-    """SB3 schedule that decays linearly from ``initial`` to 0 over the run."""
+def linear_schedule(initial: float, decay_from: float = 0.0):
+    """SB3 schedule: ``initial`` for the first ``decay_from`` of the run, then linearly down to 0 at its end."""
 
     def schedule(progress_remaining: float) -> float:
-        return progress_remaining * initial
+        return initial * min(1.0, progress_remaining / (1.0 - decay_from))
 
     return schedule
 
@@ -91,7 +91,7 @@ def build_model(config: TrainConfig, venv):
     if config.algo == "ppo":
         s = config.ppo
         return PPO(
-            policy, venv, learning_rate=linear_schedule(s.learning_rate) if s.learning_rate_decay else s.learning_rate,
+            policy, venv, learning_rate=linear_schedule(s.learning_rate, s.learning_rate_decay_from) if s.learning_rate_decay else s.learning_rate,
             n_steps=s.n_steps, batch_size=s.batch_size,
             n_epochs=s.n_epochs, gamma=s.gamma, gae_lambda=s.gae_lambda, clip_range=linear_schedule(s.clip_range),
             ent_coef=s.ent_coef, vf_coef=s.vf_coef, max_grad_norm=s.max_grad_norm, use_sde=s.use_sde,
