@@ -563,3 +563,42 @@ def test_heel_rock_charges_a_stance_on_the_heel_after_loading():
     assert paid == [0.0, 0.0, -2.0, 0.0, 0.0, -2.0, -2.0]
     term.reset()
     assert term(_step_input(9, contact=(True, True), s_max=(heel, heel))) == 0.0
+
+
+@pytest.mark.parametrize("ankle_deg, thigh_deg, expected", [
+    ((0.0, 0.0), (0.0, 0.0), (0.0, 0.0)),            # inside both free ranges
+    ((-35.0, 0.0), (35.0, 0.0), (-0.5, -0.5)),       # one leg 10 deg past each range: half of w / 2 legs
+    ((-45.0, 20.0), (-50.0, 60.0), (-1.5, -2.0)),    # 20 and 10 deg past; 30 and 35 deg past (capped at 1)
+])
+def test_ankle_and_thigh_range_charge_the_excess_past_the_free_range(ankle_deg, thigh_deg, expected):
+    import dataclasses
+
+    from planargait.sim.config import WalkerConfig
+    from planargait.sim.reward_terms import AnkleRange, ThighRange
+
+    config = WalkerConfig(ankle_free_deg=(-25.0, 10.0), thigh_free_deg=(-20.0, 25.0))
+    ankle, thigh = AnkleRange(2.0, config, "rad"), ThighRange(2.0, config, "rad")
+    shank_deg = (-10.0, 5.0)
+    elevation = np.array([[thigh_deg[leg], shank_deg[leg], shank_deg[leg] + 90.0 + ankle_deg[leg]] for leg in (0, 1)])
+    step = dataclasses.replace(_step_input(0), elevation_deg=elevation)
+    assert (ankle(step), thigh(step)) == pytest.approx(expected, abs=1e-12)
+
+
+def test_ankle_range_in_the_env_reads_the_posed_ankle(make_walker):
+    env = make_walker(reward="proposed", reward_weights={"ankle_range": 2.0}, ankle_free_deg=(-25.0, 10.0))
+    env.reset(options={"qpos": robot.pose_qpos(ankle_deg=(-40.0, 0.0), clearance_m=0.3)})
+    _, reward, _, _, info = env.step(np.zeros(6))
+    elevation = info["elevation_deg"][0]
+    excess = -25.0 - (elevation[2] - elevation[1] - 90.0)
+    assert excess == pytest.approx(15.0, abs=3.0)  # one control step of motion
+    assert info["reward_ankle_range"] == pytest.approx(-2.0 * excess / 20.0 / 2.0, abs=1e-9)
+    assert reward == pytest.approx(_terms(info).sum(), abs=1e-12)
+
+
+@pytest.mark.parametrize("field", ["ankle_free_deg", "thigh_free_deg"])
+def test_a_free_range_must_be_low_then_high(field):
+    from planargait.errors import InputError
+    from planargait.sim.config import WalkerConfig
+
+    with pytest.raises(InputError, match=f"{field} must be"):
+        WalkerConfig(**{field: (10.0, -10.0)})

@@ -70,6 +70,10 @@ class WalkerConfig:
                                             "deg (human: 15-20 at its peak, Perry & Burnfield 2010)")
     loading_s: float = _f(0.15, "how long after a foot touches down knee_loading watches its knee, s (human: "
                                 "the first 10-15 % of a 1.1 s cycle)")
+    ankle_free_deg: tuple = _f((-25.0, 10.0), "the ankle range (dorsiflexion +) that ankle_range leaves free, deg "
+                                              "(the bundled human trials: -22 to 4; the joint's stops: -45 and 25)")
+    thigh_free_deg: tuple = _f((-20.0, 25.0), "the thigh elevation range that thigh_range leaves free, deg (the "
+                                              "bundled human trials: -15 to 20)")
     joint_limit_threshold: float = _f(0.99, "scaled joint position counted as at the limit (the joint term)")
     observation_clip: float = _f(5.0, "observation bound")
     solver_iterations: int = _f(5, "PyBullet solver iterations (Gymperium's)")
@@ -113,6 +117,10 @@ class WalkerConfig:
                              f"{self.knee_loading_free_deg!r}")
         if not (math.isfinite(self.loading_s) and self.loading_s > 0):
             raise InputError(f"loading_s must be a positive number of seconds, got {self.loading_s!r}")
+        for name in ("ankle_free_deg", "thigh_free_deg"):
+            value = getattr(self, name)
+            if len(value) != 2 or not value[0] < value[1]:
+                raise InputError(f"{name} must be [low, high] with low < high, in deg, got {value!r}")
         if self.max_episode_steps is not None and self.max_episode_steps < 1:
             raise InputError(f"max_episode_steps must be >= 1 or none, got {self.max_episode_steps}")
         if self.planar_min_samples < 1:

@@ -86,6 +86,10 @@ TERMS: tuple[RewardTerm, ...] = (
     RewardTerm("knee_loading", 5.0, "-w x mean over legs of max(0, knee - knee_loading_free_deg)/(140 - free) while "
                                     "that foot has touched for at most loading_s (raw contact), knee in deg",
                t.KneeLoading),
+    RewardTerm("ankle_range", 2.0, "-w x mean over legs of min(1, excess / 20 deg), the excess of the ankle (foot - "
+                                   "shank elevation - 90, dorsiflexion +) past ankle_free_deg", t.AnkleRange),
+    RewardTerm("thigh_range", 2.0, "-w x mean over legs of min(1, excess / 20 deg), the excess of the thigh "
+                                   "elevation past thigh_free_deg", t.ThighRange),
     RewardTerm("heel_rock", 1.0, "-w per foot and step on its heel alone (contact only in the heel third) once it "
                                  "has touched for longer than loading_s: a stance on the heel, toe up", t.HeelRock),
 )
