@@ -89,6 +89,22 @@ def test_ramp_terms_scale_the_named_terms_in_every_env(tmp_path):
         apply_overrides(TrainConfig(algo="ppo", ramp_steps=10), ['ramp_terms=["nope"]']).validate()
 
 
+def test_ramp_support_flicker_rises_from_1_to_its_value_in_every_env(tmp_path, monkeypatch):
+    from planargait.sim.walker import WalkerEnv
+
+    seen = []
+    original = WalkerEnv.set_support_flicker_steps
+    monkeypatch.setattr(WalkerEnv, "set_support_flicker_steps", lambda env, n: (seen.append(n), original(env, n)))
+    config = apply_overrides(TrainConfig(algo="ppo", steps=256, envs=2, log_every_steps=64),
+                             [*TINY_SB3, "ramp_support_flicker=true", "ramp_steps=128", "env.support_flicker_steps=5"])
+    train(config, out=tmp_path / "ramped")
+    # At each rollout start, in both envs: 1 + round(4 x progress), progress = steps so far / 128; the
+    # second rollout starts at 128 steps (2 envs x 64), the end of the ramp.
+    assert seen[:2] == [1, 1] and seen[-2:] == [5, 5] and seen == sorted(seen) and set(seen) == {1, 5}
+    with pytest.raises(InputError, match="ramp_support_flicker needs"):
+        apply_overrides(TrainConfig(algo="ppo"), ["ramp_support_flicker=true"]).validate()
+
+
 @pytest.mark.parametrize("algo", ["ppo", "sac"])
 def test_sb3_smoke(tmp_path, algo):
     config = apply_overrides(TrainConfig(algo=algo, steps=256, envs=2, log_every_steps=64), TINY_SB3)

@@ -602,3 +602,15 @@ def test_a_free_range_must_be_low_then_high(field):
 
     with pytest.raises(InputError, match=f"{field} must be"):
         WalkerConfig(**{field: (10.0, -10.0)})
+
+
+def test_set_support_flicker_steps_reaches_the_support_term(make_walker):
+    from planargait.errors import InputError
+    from planargait.sim.reward_terms import Support
+
+    env = make_walker(reward="humanlike", max_double_support_s=0.25)
+    env.reset(seed=0)
+    env.set_support_flicker_steps(3)
+    assert [term.flicker_steps for term in env._terms if isinstance(term, Support)] == [3]
+    with pytest.raises(InputError, match="support_flicker_steps must be >= 1"):
+        env.set_support_flicker_steps(0)

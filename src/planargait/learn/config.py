@@ -171,6 +171,8 @@ class TrainConfig:
     ramp_terms: list = _f([], "ppo/sac: reward terms whose weights rise linearly from 0 to their value over the first "
                               "ramp_steps env steps (a walk is learnt first, then shaped)")
     ramp_steps: int = _f(0, "ppo/sac: env steps over which the ramp_terms reach their weights")
+    ramp_support_flicker: bool = _f(False, "ppo/sac: env.support_flicker_steps rises from 1 (any lift ends double "
+                                           "support) to its value over ramp_steps, with the ramp_terms")
     env: WalkerConfig = field(default_factory=WalkerConfig, metadata={
         "help": "walker settings (planargait.sim.config.WalkerConfig)"})
     reinforce: ReinforceConfig = field(default_factory=ReinforceConfig, metadata={"help": "REINFORCE settings"})
@@ -197,6 +199,9 @@ class TrainConfig:
         if self.ramp_terms and (self.ramp_steps < 1 or self.algo == "reinforce"):
             raise InputError("ramp_terms needs ramp_steps >= 1 and algo ppo or sac (REINFORCE keeps the paper's fixed "
                              f"reward), got ramp_steps = {self.ramp_steps}, algo = {self.algo}")
+        if self.ramp_support_flicker and (self.ramp_steps < 1 or self.algo == "reinforce"):
+            raise InputError("ramp_support_flicker needs ramp_steps >= 1 and algo ppo or sac, got ramp_steps = "
+                             f"{self.ramp_steps}, algo = {self.algo}")
         for name, minimum in (("episodes", 1), ("steps", 1), ("envs", 1), ("keep_checkpoints", 1),
                               ("log_every_steps", 1), ("torch_threads", 1), ("update_threads", 0)):
             if getattr(self, name) < minimum:

@@ -151,9 +151,14 @@ class _RunCallback(BaseCallback):
 
     def _on_rollout_start(self) -> None:
         config = self.learner.config
+        if not (config.ramp_terms or config.ramp_support_flicker):
+            return
+        scale = min(1.0, self.num_timesteps / config.ramp_steps)
         if config.ramp_terms:
-            scale = min(1.0, self.num_timesteps / config.ramp_steps)
             self.training_env.env_method("set_term_scales", dict.fromkeys(config.ramp_terms, scale))
+        if config.ramp_support_flicker:
+            steps = 1 + round((config.env.support_flicker_steps - 1) * scale)
+            self.training_env.env_method("set_support_flicker_steps", steps)
 
     def _on_rollout_end(self) -> None:
         self.learner.counters["updates"] += 1

@@ -16,7 +16,7 @@ from planargait.errors import InputError, unknown_name
 from planargait.gait.events import StreamingContactEvents
 from planargait.sim import robot
 from planargait.sim.config import WalkerConfig, walker_setting_names
-from planargait.sim.reward_terms import StepInput
+from planargait.sim.reward_terms import StepInput, Support
 from planargait.sim.rewards import TERM_NAMES, build_terms, resolve_reward, term_table
 from planargait.sim.sensing import Sensing
 
@@ -396,6 +396,14 @@ class WalkerEnv(gym.Env):
         if unknown:
             raise unknown_name("reward term", sorted(unknown)[0], TERM_NAMES)
         self._term_scales = [float(scales.get(term.name, 1.0)) for term in self._terms]
+
+    def set_support_flicker_steps(self, steps: int) -> None:
+        """``support``'s flicker setting from the next step on (``TrainConfig.ramp_support_flicker``)."""
+        if int(steps) < 1:
+            raise InputError(f"support_flicker_steps must be >= 1, got {steps}")
+        for term in self._terms:
+            if isinstance(term, Support):
+                term.flicker_steps = int(steps)
 
     # ---------------------------------------------------------------- gym API
     def reset(self, *, seed: int | None = None, options: dict | None = None):
