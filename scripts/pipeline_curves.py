@@ -23,6 +23,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -76,6 +77,11 @@ def main() -> None:
     parser.add_argument("--out", type=Path, required=True)
     parser.add_argument("--compare", nargs="*", default=[], help="NEW_LABEL:OLD_LABEL pairs")
     args = parser.parse_args()
+    missing = [n for g in args.groups for n in g.partition("=")[2].split(",") if not (RECORDS / n / "metrics.csv").is_file()]
+    if missing:
+        print(f"pipeline_curves: no record {missing[0]} (no {RECORDS / missing[0] / 'metrics.csv'}); name a folder "
+              "under results/records, or make it with scripts/record_run.py", file=sys.stderr)
+        raise SystemExit(2)
     import matplotlib
 
     matplotlib.use("Agg")
