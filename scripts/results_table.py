@@ -116,4 +116,6 @@ def main(args: list[str]) -> None:
 if __name__ == "__main__":
     if len(sys.argv) < 2:
         sys.exit(__doc__)
-    main(sys.argv[1:])
+    from planargait.errors import run_script
+
+    run_script(main, sys.argv[1:])

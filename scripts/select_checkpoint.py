@@ -41,4 +41,6 @@ def main(run: Path, checkpoint: Path, out: Path) -> None:
 if __name__ == "__main__":
     if len(sys.argv) != 4:
         sys.exit(__doc__)
-    main(Path(sys.argv[1]), Path(sys.argv[2]), Path(sys.argv[3]))
+    from planargait.errors import run_script
+
+    run_script(main, Path(sys.argv[1]), Path(sys.argv[2]), Path(sys.argv[3]))

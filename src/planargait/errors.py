@@ -35,3 +35,16 @@ class TrainingDiverged(PlanarGaitError):
     Training stops before the bad values reach a checkpoint; the run can be
     resumed from its last valid checkpoint with other settings.
     """
+
+
+def run_script(main, *args) -> None:
+    """Run a script's ``main(*args)`` as the command line runs a command: a :class:`PlanarGaitError`
+    (bad input) becomes one line on stderr, naming the script, and exit code 2, with no traceback."""
+    import sys
+    from pathlib import Path
+
+    try:
+        main(*args)
+    except PlanarGaitError as error:
+        print(f"{Path(sys.argv[0]).stem}: error: {error}", file=sys.stderr)
+        sys.exit(2)

@@ -1,0 +1,23 @@
+"""The scripts under scripts/ report bad input as the command line does: one line, exit 2, nothing written."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+SCRIPTS = Path(__file__).resolve().parents[2] / "scripts"
+
+
+@pytest.mark.parametrize("script, args, message", [
+    ("record_run.py", ["{missing}", "no-such-record-test"], "no such policy file or run folder"),
+    ("pipeline_curves.py", ["--out", "{tmp}/curves", "label=no-such-record-test"], "no record no-such-record-test"),
+])
+def test_a_script_given_a_missing_input_says_so_in_one_line(tmp_path, script, args, message):
+    args = [a.format(missing=tmp_path / "missing", tmp=tmp_path) for a in args]
+    result = subprocess.run([sys.executable, str(SCRIPTS / script), *args], capture_output=True, text=True)
+    assert result.returncode == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0] and "Traceback" not in result.stderr
+    assert not (SCRIPTS.parent / "results" / "records" / "no-such-record-test").exists()
+    assert list(tmp_path.iterdir()) == []
