@@ -7,7 +7,7 @@ Every new checkpoint is evaluated on the validation reset seeds 100-104; a run s
 fall, 0.5 m/s or more each) or at 20M env steps, and that checkpoint is copied to
 first-walker.safetensors. Then the next seed of that preset starts.
 
-    nohup .venv/bin/python scripts/reinforce_until_walking.py --runs runs --seeds 0,1,2 &
+    nohup .venv/bin/python scripts/reinforce_until_walking.py --runs runs --seeds 0,1,2 [--presets comparative] &
 
 Log: RUNS/rf_queue.log; per run walk-log.csv (env steps, checkpoint, 1000-step episodes,
 walking episodes, mean speed) and DONE.
@@ -106,13 +106,17 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--runs", type=Path, default=RUNS)
     parser.add_argument("--seeds", default="0,1,2")
+    parser.add_argument("--presets", default=",".join(PRESETS), help="which presets (default: both)")
     args = parser.parse_args()
     RUNS, SEEDS = args.runs.resolve(), [int(s) for s in args.seeds.split(",")]
+    presets = [p for p in args.presets.split(",") if p]
+    if not presets or set(presets) - set(PRESETS):
+        parser.error(f"--presets takes a comma-separated list of {', '.join(PRESETS)}, got {args.presets!r}")
     RUNS.mkdir(parents=True, exist_ok=True)
-    queues = {p: [s for s in SEEDS] for p in PRESETS}
+    queues = {p: [s for s in SEEDS] for p in presets}
     active = {}
     while True:
-        for preset in PRESETS:
+        for preset in presets:
             if preset not in active and queues[preset]:
                 run = None
                 while queues[preset] and run is None:
