@@ -23,10 +23,11 @@ from __future__ import annotations
 import argparse
 import csv
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
+
+from planargait.errors import InputError
 
 RECORDS = Path(__file__).resolve().parent.parent / "results" / "records"
 MARKS = (0.25, 0.5, 0.75, 1.0)
@@ -79,9 +80,8 @@ def main() -> None:
     args = parser.parse_args()
     missing = [n for g in args.groups for n in g.partition("=")[2].split(",") if not (RECORDS / n / "metrics.csv").is_file()]
     if missing:
-        print(f"pipeline_curves: no record {missing[0]} (no {RECORDS / missing[0] / 'metrics.csv'}); name a folder "
-              "under results/records, or make it with scripts/record_run.py", file=sys.stderr)
-        raise SystemExit(2)
+        raise InputError(f"no record {missing[0]} (no {RECORDS / missing[0] / 'metrics.csv'}); name a folder under "
+                         "results/records, or make it with scripts/record_run.py")
     import matplotlib
 
     matplotlib.use("Agg")

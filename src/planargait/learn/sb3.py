@@ -90,8 +90,10 @@ def build_model(config: TrainConfig, venv):
     policy, policy_kwargs = _policy_spec(config)
     if config.algo == "ppo":
         s = config.ppo
+        learning_rate = linear_schedule(s.learning_rate, s.learning_rate_decay_from) if s.learning_rate_decay \
+            else s.learning_rate
         return PPO(
-            policy, venv, learning_rate=linear_schedule(s.learning_rate, s.learning_rate_decay_from) if s.learning_rate_decay else s.learning_rate,
+            policy, venv, learning_rate=learning_rate,
             n_steps=s.n_steps, batch_size=s.batch_size,
             n_epochs=s.n_epochs, gamma=s.gamma, gae_lambda=s.gae_lambda, clip_range=linear_schedule(s.clip_range),
             ent_coef=s.ent_coef, vf_coef=s.vf_coef, max_grad_norm=s.max_grad_norm, use_sde=s.use_sde,
