@@ -18,6 +18,7 @@ import numpy as np
 
 from planargait.gait.accumulator import PlanarAccumulator
 from planargait.gait.events import HEEL_MAX_S
+from planargait.gait.kinematics import ankle_angle_deg
 from planargait.sim.config import KNEE_LIMIT_DEG, WalkerConfig
 
 
@@ -105,19 +106,26 @@ class KneeRange(TermCompute):
 
 
 class SegmentRange(TermCompute):
-    """An angle of each leg outside a free range ``[low, high]`` (deg): -w x the mean over legs of the excess
-    past the nearer edge, in units of ``RANGE_SCALE_DEG``, each leg's at most 1. Subclasses say which angle."""
+    """An angle of each leg outside a free range ``[low, high]`` (deg, the WalkerConfig field
+    ``free_range_field``): -w x the mean over legs of the excess past the nearer edge, in units of
+    ``RANGE_SCALE_DEG``, each leg's at most 1. Subclasses say which angle."""
 
-    free_deg: tuple[float, float] = (0.0, 0.0)
+    free_range_field = ""
 
-    def angle_deg(self, elevation_deg: np.ndarray, leg: int) -> float:
+    def __init__(self, weight: float, config: WalkerConfig, planar_unit: str) -> None:
+        super().__init__(weight, config, planar_unit)
+        low, high = getattr(config, self.free_range_field)
+        self.free_deg = (float(low), float(high))
+
+    def angle_deg(self, elevation_deg: np.ndarray) -> float:
+        """The angle of one leg from its ``(3,)`` thigh, shank and foot elevation angles."""
         raise NotImplementedError
 
     def __call__(self, step: StepInput) -> float:
         low, high = self.free_deg
         excess = 0.0
         for leg in (0, 1):
-            angle = self.angle_deg(step.elevation_deg, leg)
+            angle = self.angle_deg(step.elevation_deg[leg])
             excess += min(1.0, max(0.0, low - angle, angle - high) / RANGE_SCALE_DEG)
         return -self.weight * excess / 2.0
 
@@ -126,27 +134,23 @@ RANGE_SCALE_DEG = 20.0  # an angle this far past its free range costs the full w
 
 
 class AnkleRange(SegmentRange):
-    """The ankle (foot - shank elevation - 90, dorsiflexion +) outside ``ankle_free_deg``: a walker that
-    swings its ankle from one joint stop to the other (-45 to 25 deg) against the human's -22 to 4."""
+    """The ankle (dorsiflexion +) outside ``ankle_free_deg``: a walker that swings its ankle from one
+    joint stop to the other (-45 to 25 deg) against the human's -22 to 4."""
 
-    def __init__(self, weight: float, config: WalkerConfig, planar_unit: str) -> None:
-        super().__init__(weight, config, planar_unit)
-        self.free_deg = (float(config.ankle_free_deg[0]), float(config.ankle_free_deg[1]))
+    free_range_field = "ankle_free_deg"
 
-    def angle_deg(self, elevation_deg: np.ndarray, leg: int) -> float:
-        return float(elevation_deg[leg, 2] - elevation_deg[leg, 1] - 90.0)
+    def angle_deg(self, elevation_deg: np.ndarray) -> float:
+        return float(ankle_angle_deg(elevation_deg))
 
 
 class ThighRange(SegmentRange):
     """The thigh's elevation angle outside ``thigh_free_deg``: a walker that reaches its thigh 35-80 deg
     forward in late swing (over-striding) against the human's 20."""
 
-    def __init__(self, weight: float, config: WalkerConfig, planar_unit: str) -> None:
-        super().__init__(weight, config, planar_unit)
-        self.free_deg = (float(config.thigh_free_deg[0]), float(config.thigh_free_deg[1]))
+    free_range_field = "thigh_free_deg"
 
-    def angle_deg(self, elevation_deg: np.ndarray, leg: int) -> float:
-        return float(elevation_deg[leg, 0])
+    def angle_deg(self, elevation_deg: np.ndarray) -> float:
+        return float(elevation_deg[0])
 
 
 class TorsoLean(TermCompute):
