@@ -135,6 +135,12 @@ def test_usage_errors_are_one_line(args, message):
     assert len(result.stderr.strip().splitlines()) == 1 and message in result.stderr
 
 
+def test_help_shows_the_sweep_file_table_names():
+    # Rich reads a bare [smoke] as markup and drops it from the help.
+    text = " ".join(run("sweep", "--help").stdout.replace("│", " ").split())
+    assert "[smoke] scale" in text and "sweep files with [records]" in text
+
+
 def test_demo(tmp_path):
     from planargait.pipelines import demo_walkers
 

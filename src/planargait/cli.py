@@ -257,9 +257,9 @@ def sweep(
     cpus: Annotated[int | None, typer.Option(help="CPUs of the local Ray (default: all).")] = None,
     out: Annotated[Path | None, typer.Option("--out", help="Output folder (default: sweeps_out/<name>).")] = None,
     resume: Annotated[bool, typer.Option("--resume", help="Continue a killed sweep: keep finished trials, rerun the rest.")] = False,
-    smoke: Annotated[bool, typer.Option("--smoke", help="The sweep file's [smoke] scale: the whole sweep in minutes.")] = False,
+    smoke: Annotated[bool, typer.Option("--smoke", help="The sweep file's \\[smoke] scale: the whole sweep in minutes.")] = False,
     cpus_per_trial: Annotated[float, typer.Option(help="CPUs reserved per trial.")] = 1.0,
-    records: Annotated[Path, typer.Option("--records", help="Where trials write their records (sweep files with [records]); a trial recorded there is skipped.")] = Path("results/records"),
+    records: Annotated[Path, typer.Option("--records", help="Where trials write their records (sweep files with \\[records]); a trial recorded there is skipped.")] = Path("results/records"),
 ) -> None:
     """Run a sweep (seeds x reward variants x learners) on Ray Tune: train, evaluate, record each trial.
 
