@@ -31,6 +31,26 @@ def test_mirror_swaps_the_legs_known_answer():
     assert list(mirror_action(np.arange(6))) == [3, 4, 5, 0, 1, 2]
 
 
+def test_mirror_of_a_clocked_observation_moves_the_clock_half_a_cycle():
+    obs = np.arange(24, dtype=np.float32)
+    mirrored = mirror_obs(obs)
+    np.testing.assert_array_equal(mirrored[:22], mirror_obs(obs[:22]))
+    assert list(mirrored[22:]) == [-22, -23]  # sin and cos of the phase plus one half
+    np.testing.assert_array_equal(mirror_obs(mirrored), obs)
+    with pytest.raises(ValueError, match="22 or 24"):
+        mirror_obs(np.zeros(23))
+
+
+def test_a_clocked_mirror_policy_is_equivariant(tmp_path):
+    config = apply_overrides(TrainConfig(algo="ppo", preset="humanlike", steps=128, envs=2, log_every_steps=64),
+                             [*MIRROR, "env.gait_clock_spm=110", "reward_weights.contact_schedule=1"])
+    result = train(config, out=tmp_path / "run")
+    policy = load_policy(result.run.path)
+    obs = np.random.default_rng(0).uniform(-3, 3, (8, 24))
+    np.testing.assert_allclose(mirror_action(policy.act(obs)), policy.act(mirror_obs(obs)), atol=1e-5)
+    np.testing.assert_allclose(policy.obs_stats["mean"], mirror_obs(policy.obs_stats["mean"]), atol=1e-12)
+
+
 @pytest.fixture(scope="module")
 def trained(tmp_path_factory):
     config = apply_overrides(TrainConfig(algo="ppo", preset="humanlike", steps=256, envs=2, log_every_steps=64), MIRROR)

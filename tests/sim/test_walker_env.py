@@ -273,3 +273,31 @@ def test_lean_info_keeps_rewards_and_events(make_walker):
     _, reward, _, _, info = lean.step(np.zeros(6))
     assert reward == full.step(np.zeros(6))[1]
     assert {"events", "reward_planar", "reward_alive", "physics_blowup"} <= set(info)
+
+
+def test_gait_clock_adds_its_phase_to_the_observation(make_walker):
+    plain = make_walker()
+    clocked = make_walker(gait_clock_spm=120.0)  # one cycle per second
+    assert clocked.observation_space.shape == (24,)
+    obs_plain, _ = plain.reset(seed=3)
+    obs, _ = clocked.reset(seed=3)
+    np.testing.assert_array_equal(obs[:22], obs_plain)  # the same pose: the phase is drawn after the noise
+    phase0 = np.arctan2(obs[22], obs[23]) / (2 * np.pi) % 1.0
+    for _ in range(10):
+        obs, *_ = clocked.step(np.zeros(6))
+    expected = (phase0 + 10 * clocked.control_dt) % 1.0
+    np.testing.assert_allclose(obs[22:], [np.sin(2 * np.pi * expected), np.cos(2 * np.pi * expected)], atol=1e-6)
+    obs, _ = clocked.reset(options={"qpos": robot.pose_qpos(clearance_m=0.0)})
+    np.testing.assert_array_equal(obs[22:], [0.0, 1.0])  # a placed robot starts its clock at 0
+
+
+def test_check_env_with_a_gait_clock():
+    from gymnasium.utils.env_checker import check_env
+
+    env = gym.make(ENV_ID, reward="humanlike", gait_clock_spm=110.0, reward_weights={"contact_schedule": 1.0}).unwrapped
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            check_env(env, skip_render_check=True)
+    finally:
+        env.close()

@@ -387,7 +387,8 @@ def test_every_term_is_its_registry_class_and_resets_to_a_fresh_state(make_walke
     from planargait.sim.rewards import TERMS
 
     weights = dict.fromkeys(TERM_NAMES, 1.0)
-    env = make_walker(reward="humanlike", reward_weights=weights, target_speed_mps=1.3, max_double_support_s=0.25)
+    env = make_walker(reward="humanlike", reward_weights=weights, target_speed_mps=1.3, max_double_support_s=0.25,
+                      gait_clock_spm=110.0)
     assert [type(term) for term in env._terms] == [term.compute for term in TERMS]
     inputs, infos = [], []
 
@@ -402,7 +403,7 @@ def test_every_term_is_its_registry_class_and_resets_to_a_fresh_state(make_walke
     policy = load_policy(resolve_policy_source("humanlike-ppo"))
     obs, _ = env.reset(seed=0)
     for _ in range(400):
-        obs, _, terminated, truncated, info = env.step(policy.act(obs, deterministic=True))
+        obs, _, terminated, truncated, info = env.step(policy.act(obs[:22], deterministic=True))  # a clockless walker
         infos.append(info)
         if terminated or truncated:
             break
@@ -416,7 +417,8 @@ def test_every_term_is_its_registry_class_and_resets_to_a_fresh_state(make_walke
         assert first == pytest.approx([i[f"reward_{term.name}"] for i in infos], abs=1e-12), term.name
         assert again == first, f"{term.name}: reset does not restore the fresh state"
     paid = {term.name for term in TERMS if any(i[f"reward_{term.name}"] != 0.0 for i in infos)}
-    assert {"planar", "pv3", "plane_normal", "step_rhythm", "swing_rhythm", "support", "heel_bonus"} <= paid
+    assert {"planar", "pv3", "plane_normal", "step_rhythm", "swing_rhythm", "support", "heel_bonus",
+            "contact_schedule"} <= paid
 
 
 def _step_input(step_index, events=(), contact=(False, False), points=None, s_max=(1.0, 1.0)):
@@ -614,3 +616,45 @@ def test_set_support_flicker_steps_reaches_the_support_term(make_walker):
     assert [term.flicker_steps for term in env._terms if isinstance(term, Support)] == [3]
     with pytest.raises(InputError, match="support_flicker_steps must be >= 1"):
         env.set_support_flicker_steps(0)
+
+
+def test_contact_schedule_known_answer():
+    import dataclasses
+
+    from planargait.sim.config import WalkerConfig
+    from planargait.sim.reward_terms import ContactSchedule
+
+    term = ContactSchedule(2.0, WalkerConfig(gait_clock_spm=110.0, clock_duty_factor=0.6, clock_slack=0.05), "rad")
+
+    def cost(phase, contact):
+        return term(dataclasses.replace(_step_input(1, contact=contact), clock_phase=phase))
+
+    # Phase 0.3: the left leg mid-stance, the right (at 0.8) mid-swing.
+    assert cost(0.3, (True, False)) == 0.0
+    assert cost(0.3, (True, True)) == -1.0
+    assert cost(0.3, (False, True)) == -2.0
+    # Phase 0.02: the left leg's touchdown is within the slack, the right (0.52) is in stance.
+    assert cost(0.02, (False, False)) == -1.0
+    assert cost(0.02, (False, True)) == 0.0
+    # Phase 0.57: the left leg's liftoff (at 0.6) is within the slack; the right (0.07) stands.
+    assert cost(0.57, (False, True)) == cost(0.57, (True, True)) == 0.0
+
+
+def test_contact_schedule_needs_a_clock(make_walker):
+    from planargait.errors import InputError
+
+    with pytest.raises(InputError, match="needs a gait clock: set env.gait_clock_spm"):
+        make_walker(reward="humanlike", reward_weights={"contact_schedule": 1.0})
+
+
+@pytest.mark.parametrize("settings, message", [
+    ({"gait_clock_spm": -110.0}, "gait_clock_spm must be"),
+    ({"clock_duty_factor": 1.0}, "clock_duty_factor must lie"),
+    ({"clock_duty_factor": 0.6, "clock_slack": 0.25}, "clock_slack must lie"),
+])
+def test_clock_settings_are_checked(settings, message):
+    from planargait.errors import InputError
+    from planargait.sim.config import WalkerConfig
+
+    with pytest.raises(InputError, match=message):
+        WalkerConfig(**settings)

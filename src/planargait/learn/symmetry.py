@@ -23,19 +23,34 @@ from stable_baselines3.common.running_mean_std import RunningMeanStd
 from torch import nn
 
 # Observation layout of planargait.sim.walker (22 numbers): 0-7 torso, 8-13 left
-# hip/knee/ankle (position, speed), 14-19 the same for the right leg, 20-21 contact.
+# hip/knee/ankle (position, speed), 14-19 the same for the right leg, 20-21 contact;
+# with a gait clock, 22-23 sin and cos of the left leg's phase.
 OBS_MIRROR_INDEX = np.array([0, 1, 2, 3, 4, 5, 6, 7, *range(14, 20), *range(8, 14), 21, 20])
 OBS_MIRROR_SIGN = np.ones(22, dtype=np.float32)
 OBS_MIRROR_SIGN[[1, 4, 6]] = -1.0  # sin(angle to target), lateral velocity, roll
+# The right leg runs half a cycle behind the left, so the swapped legs' clock is the
+# phase plus one half: sin and cos change sign.
+CLOCK_OBS_MIRROR_INDEX = np.concatenate([OBS_MIRROR_INDEX, [22, 23]])
+CLOCK_OBS_MIRROR_SIGN = np.concatenate([OBS_MIRROR_SIGN, np.float32([-1.0, -1.0])])
 ACTION_MIRROR_INDEX = np.array([3, 4, 5, 0, 1, 2])
+
+
+def obs_mirror_layout(n_obs: int) -> tuple[np.ndarray, np.ndarray]:
+    """Index and sign of the mirrored observation of ``n_obs`` numbers (22, or 24 with a gait clock)."""
+    if n_obs == 22:
+        return OBS_MIRROR_INDEX, OBS_MIRROR_SIGN
+    if n_obs == 24:
+        return CLOCK_OBS_MIRROR_INDEX, CLOCK_OBS_MIRROR_SIGN
+    raise ValueError(f"the mirror knows observations of 22 or 24 numbers, got {n_obs}")
 
 
 def mirror_obs(obs):
     """The observation of the mirrored robot (legs swapped), numpy or torch, any leading shape."""
+    index, sign = obs_mirror_layout(obs.shape[-1])
     if isinstance(obs, torch.Tensor):
-        sign = torch.as_tensor(OBS_MIRROR_SIGN, dtype=obs.dtype, device=obs.device)
-        return obs[..., torch.as_tensor(OBS_MIRROR_INDEX, device=obs.device)] * sign
-    return np.asarray(obs)[..., OBS_MIRROR_INDEX] * OBS_MIRROR_SIGN
+        sign = torch.as_tensor(sign, dtype=obs.dtype, device=obs.device)
+        return obs[..., torch.as_tensor(index, device=obs.device)] * sign
+    return np.asarray(obs)[..., index] * sign
 
 
 def mirror_action(action):
@@ -97,4 +112,4 @@ class MirrorRunningMeanStd(RunningMeanStd):
     def update(self, arr: np.ndarray) -> None:
         super().update(arr)
         self.mean = 0.5 * (self.mean + mirror_obs(self.mean))
-        self.var = 0.5 * (self.var + self.var[OBS_MIRROR_INDEX])
+        self.var = 0.5 * (self.var + self.var[obs_mirror_layout(self.var.shape[-1])[0]])

@@ -74,6 +74,15 @@ class WalkerConfig:
                                               "(the bundled human trials: -22 to 4; the joint's stops: -45 and 25)")
     thigh_free_deg: tuple = _f((-20.0, 25.0), "the thigh elevation range that thigh_range leaves free, deg (the "
                                               "bundled human trials: -15 to 20)")
+    gait_clock_spm: float | None = _f(None, "none (the paper's 22 observations), or the cadence of a gait clock, "
+                                            "steps/min: a phase that turns once per two steps, whatever the robot "
+                                            "does, as a central pattern generator's; the observation gains its sin "
+                                            "and cos (24 numbers) and contact_schedule reads it")
+    clock_duty_factor: float = _f(0.6, "the share of a clock cycle that contact_schedule asks each foot to be on the "
+                                       "ground (human walking: about 0.6); the right leg runs half a cycle behind "
+                                       "the left")
+    clock_slack: float = _f(0.05, "the share of a cycle either side of each touchdown and liftoff of the schedule "
+                                  "in which contact_schedule charges nothing")
     joint_limit_threshold: float = _f(0.99, "scaled joint position counted as at the limit (the joint term)")
     observation_clip: float = _f(5.0, "observation bound")
     solver_iterations: int = _f(5, "PyBullet solver iterations (Gymperium's)")
@@ -121,6 +130,13 @@ class WalkerConfig:
             value = getattr(self, name)
             if len(value) != 2 or not value[0] < value[1]:
                 raise InputError(f"{name} must be [low, high] with low < high, in deg, got {value!r}")
+        if self.gait_clock_spm is not None and not (math.isfinite(self.gait_clock_spm) and self.gait_clock_spm > 0):
+            raise InputError(f"gait_clock_spm must be a positive cadence in steps/min or none, got {self.gait_clock_spm!r}")
+        if not 0.0 < self.clock_duty_factor < 1.0:
+            raise InputError(f"clock_duty_factor must lie in (0, 1), got {self.clock_duty_factor!r}")
+        if not 0.0 <= self.clock_slack < 0.5 * min(self.clock_duty_factor, 1.0 - self.clock_duty_factor):
+            raise InputError(f"clock_slack must lie in [0, half the shorter of stance and swing), got "
+                             f"{self.clock_slack!r}")
         if self.max_episode_steps is not None and self.max_episode_steps < 1:
             raise InputError(f"max_episode_steps must be >= 1 or none, got {self.max_episode_steps}")
         if self.planar_min_samples < 1:

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from planargait.errors import InputError
 from planargait.gait.accumulator import PlanarAccumulator
 from planargait.gait.events import HEEL_MAX_S
 from planargait.gait.kinematics import ankle_angle_deg
@@ -38,6 +39,7 @@ class StepInput:
     events: tuple  # LegEvent confirmed this step
     points: np.ndarray  # (2, 5, 3): hip, knee, ankle, heel, toe per leg, world m
     contact_s_max: Sequence[float]  # per leg, the toe-most contact along the foot, 0 heel .. 1 toe (NaN: none)
+    clock_phase: float = math.nan  # the gait clock's phase of the left leg, 0..1 (NaN: no clock)
     scores: list[tuple[str, int, Any]] = field(default_factory=list)  # cycle terms add (name, leg, CycleScore)
 
 
@@ -334,6 +336,31 @@ class StanceClock:
     def update(self, contact: Sequence[bool]) -> list[int]:
         self.steps = [steps + 1 if touching else 0 for steps, touching in zip(self.steps, contact)]
         return self.steps
+
+
+class ContactSchedule(TermCompute):
+    """A foot on the ground when the gait clock says swing, or in the air when it says stance.
+
+    Each leg's stance is the first ``clock_duty_factor`` of its clock cycle, the right leg
+    half a cycle behind the left. It fixes when the feet touch and leave, two gait features
+    (cadence and duty factor), and nothing of how the joints move."""
+
+    def __init__(self, weight: float, config: WalkerConfig, planar_unit: str) -> None:
+        super().__init__(weight, config, planar_unit)
+        if config.gait_clock_spm is None:
+            raise InputError("the contact_schedule term needs a gait clock: set env.gait_clock_spm (steps/min), "
+                             "or give contact_schedule weight 0")
+        self.duty = float(config.clock_duty_factor)
+        self.slack = float(config.clock_slack)
+
+    def __call__(self, step: StepInput) -> float:
+        wrong = 0
+        for leg in (0, 1):
+            phase = (step.clock_phase + 0.5 * leg) % 1.0
+            to_transition = min(phase, 1.0 - phase, abs(phase - self.duty))
+            if to_transition >= self.slack and bool(step.contact[leg]) != (phase < self.duty):
+                wrong += 1
+        return -self.weight * 0.5 * wrong
 
 
 class HeelRock(TermCompute):

@@ -90,6 +90,10 @@ TERMS: tuple[RewardTerm, ...] = (
                                    "shank elevation - 90, dorsiflexion +) past ankle_free_deg", t.AnkleRange),
     RewardTerm("thigh_range", 2.0, "-w x mean over legs of min(1, excess / 20 deg), the excess of the thigh "
                                    "elevation past thigh_free_deg", t.ThighRange),
+    RewardTerm("contact_schedule", 1.0, "-w x the share of legs whose raw contact disagrees with the gait clock "
+                                        "(stance: the first clock_duty_factor of each leg's cycle), outside "
+                                        "clock_slack of a scheduled touchdown or liftoff; needs gait_clock_spm",
+               t.ContactSchedule),
     RewardTerm("heel_rock", 1.0, "-w per foot and step on its heel alone (contact only in the heel third) once it "
                                  "has touched for longer than loading_s: a stance on the heel, toe up", t.HeelRock),
 )

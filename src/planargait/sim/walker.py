@@ -70,6 +70,8 @@ class WalkerEnv(gym.Env):
     |       | limits, then 0.1 x joint speed (8 = left hip position, 9 = left  | , rad/s   |
     |       | hip speed, ..., 18 = right ankle position, 19 = its speed)       | x 0.1     |
     | 20-21 | foot-ground contact, left, right (0 or 1, raw, not debounced)    |           |
+    | 22-23 | with ``gait_clock_spm`` only: sin, cos of 2 pi x the gait clock's |           |
+    |       | phase of the left leg (the right leg is half a cycle behind)     |           |
 
     ## Rewards
     Named terms (``planargait.sim.rewards``); the reward is their sum, each is in
@@ -214,7 +216,10 @@ class WalkerEnv(gym.Env):
 
         self.action_space = spaces.Box(-1.0, 1.0, (6,), np.float32)
         clip = self.observation_clip
-        self.observation_space = spaces.Box(-clip, clip, (22,), np.float32)
+        self.clock_cycles_per_step = (None if config.gait_clock_spm is None
+                                      else float(config.gait_clock_spm) / 120.0 * self.control_dt)
+        n_obs = 22 if self.clock_cycles_per_step is None else 24
+        self.observation_space = spaces.Box(-clip, clip, (n_obs,), np.float32)
 
         lower, upper = robot.ranges_rad_leg_order(self.joint_ranges_deg)
         self.joint_lower_rad = np.array(lower)
@@ -239,6 +244,7 @@ class WalkerEnv(gym.Env):
         self._initial_z = 0.0
         self._potential = 0.0
         self._step_index = 0
+        self._clock_phase = math.nan
 
     # ----------------------------------------------------------------- properties
     @property
@@ -352,6 +358,9 @@ class WalkerEnv(gym.Env):
         contact = sense.contact
         values.append(1.0 if contact[0] else 0.0)
         values.append(1.0 if contact[1] else 0.0)
+        if self.clock_cycles_per_step is not None:
+            values.append(math.sin(2.0 * math.pi * self._clock_phase))
+            values.append(math.cos(2.0 * math.pi * self._clock_phase))
         total = sum(values)
         finite = math.isfinite(total) and math.isfinite(dist) and math.isfinite(sense.points.sum())
         bound = self.observation_clip
@@ -419,6 +428,9 @@ class WalkerEnv(gym.Env):
             noise = self.np_random.uniform(-self.reset_noise_scale, self.reset_noise_scale, 6)
             qpos = np.concatenate([[0.0, robot.TORSO_START_Z_M, 0.0], noise])
             qvel = np.zeros(9)
+        if self.clock_cycles_per_step is not None:
+            # Drawn after the joint noise, so that a seed gives the same pose with or without a clock.
+            self._clock_phase = 0.0 if "qpos" in options else float(self.np_random.uniform(0.0, 1.0))
         self._physics.place(qpos, qvel, fresh=True)
         self._events.reset()
         for term in self._terms:
@@ -477,6 +489,8 @@ class WalkerEnv(gym.Env):
         self._physics.step(torque_list)
         torques = np.array(torque_list)
 
+        if self.clock_cycles_per_step is not None:
+            self._clock_phase = (self._clock_phase + self.clock_cycles_per_step) % 1.0
         sense = self._read(forward_kinematics=False)
         sense.torques = torques
         obs, dist, n_joint, finite = self._observe(sense)
@@ -496,7 +510,7 @@ class WalkerEnv(gym.Env):
         self._step_index += 1
         events = self._events.update(sense.contact, sense.s_min, sense.s_max)
         step = StepInput(self._step_index, actions, sense.qd, sense.elevation, pitch, healthy, advance_m, n_joint,
-                         sense.contact, events, sense.points, sense.s_max)
+                         sense.contact, events, sense.points, sense.s_max, self._clock_phase)
         for key, term, scale in zip(self._term_keys, self._terms, self._term_scales):
             terms[key] = term(step) * scale
 
