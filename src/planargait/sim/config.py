@@ -107,7 +107,7 @@ class WalkerConfig:
             raise InputError(f"power_coefs must give (hip, knee, ankle), got {self.power_coefs!r}")
         if len(self.walk_target) != 2:
             raise InputError(f"walk_target must be (x, y), got {self.walk_target!r}")
-        for name in ("target_speed_mps", "max_double_support_s"):
+        for name in ("target_speed_mps", "max_double_support_s", "gait_clock_spm"):
             value = getattr(self, name)
             if value is not None and not (math.isfinite(value) and value > 0):
                 raise InputError(f"{name} must be a positive number or none, got {value!r}")
@@ -130,8 +130,6 @@ class WalkerConfig:
             value = getattr(self, name)
             if len(value) != 2 or not value[0] < value[1]:
                 raise InputError(f"{name} must be [low, high] with low < high, in deg, got {value!r}")
-        if self.gait_clock_spm is not None and not (math.isfinite(self.gait_clock_spm) and self.gait_clock_spm > 0):
-            raise InputError(f"gait_clock_spm must be a positive cadence in steps/min or none, got {self.gait_clock_spm!r}")
         if not 0.0 < self.clock_duty_factor < 1.0:
             raise InputError(f"clock_duty_factor must lie in (0, 1), got {self.clock_duty_factor!r}")
         if not 0.0 <= self.clock_slack < 0.5 * min(self.clock_duty_factor, 1.0 - self.clock_duty_factor):
