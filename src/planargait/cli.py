@@ -257,6 +257,7 @@ def sweep(
     cpus: Annotated[int | None, typer.Option(help="CPUs of the local Ray (default: all).")] = None,
     out: Annotated[Path | None, typer.Option("--out", help="Output folder (default: sweeps_out/<name>).")] = None,
     resume: Annotated[bool, typer.Option("--resume", help="Continue a killed sweep: keep finished trials, rerun the rest.")] = False,
+    retry_failed: Annotated[bool, typer.Option("--retry-failed", help="With --resume: rerun the failed trials too, each from its last checkpoint.")] = False,
     smoke: Annotated[bool, typer.Option("--smoke", help="The sweep file's \\[smoke] scale: the whole sweep in minutes.")] = False,
     cpus_per_trial: Annotated[float, typer.Option(help="CPUs reserved per trial.")] = 1.0,
     records: Annotated[Path, typer.Option("--records", help="Where trials write their records (sweep files with \\[records]); a trial recorded there is skipped.")] = Path("results/records"),
@@ -279,7 +280,7 @@ def sweep(
     target = out or Path("sweeps_out") / (spec.name + ("-smoke" if smoke else ""))
     console.print(f"sweep {spec.name}: {len(spec.trials)} trials over {', '.join(spec.swept) or 'nothing'}")
     result = run_sweep(spec, target, address=address, cpus=cpus, resume=resume, cpus_per_trial=cpus_per_trial,
-                       records=records)
+                       records=records, retry_failed=retry_failed)
     failed = result.failed
     recorded = sum(1 for row in result.rows if row.get("status") == "recorded")
     console.print(f"{len(result.rows) - len(failed)} trials finished ({recorded} already recorded, not run again), "

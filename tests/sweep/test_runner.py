@@ -46,6 +46,12 @@ def test_smoke_sweep_with_a_failing_trial(tmp_path):
     assert len(result.failed) == 1
     with pytest.raises(InputError, match="already holds a sweep"):
         run_sweep(spec, tmp_path / "sweep", cpus=2)
+    kept = run_sweep(spec, tmp_path / "sweep", cpus=2, resume=True)  # a resume keeps the failure
+    assert len(kept.failed) == 1
+    with pytest.raises(InputError, match="give --resume as well"):
+        run_sweep(spec, tmp_path / "other", cpus=2, retry_failed=True)
+    retried = run_sweep(spec, tmp_path / "sweep", cpus=2, resume=True, retry_failed=True)
+    assert {row["trial_id"]: row["status"] for row in retried.rows} == {r["trial_id"]: "ok" for r in rows}
 
 
 def test_trials_write_their_records_and_a_recorded_trial_is_not_run_again(tmp_path):

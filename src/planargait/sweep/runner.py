@@ -4,7 +4,9 @@ Ray starts locally (``ray.init(num_cpus=N)``) unless an address is given, in
 which case the same sweep runs on that cluster. Each trial gets one CPU and one
 torch thread by default. Results are rewritten as trials finish; a killed sweep
 restarted with ``--resume`` keeps its finished and failed trials and reruns only
-the unfinished ones (an unfinished trial continues from its run's checkpoint).
+the unfinished ones (an unfinished trial continues from its run's checkpoint);
+``retry_failed`` reruns the failed ones too, from their checkpoints (a worker lost
+to the machine, not to the trial's settings).
 
 A resume reads only data: ``sweep.json``, each finished trial's
 ``trial_result.json``, ``results.csv`` and the runs' data-only checkpoints. Tune's
@@ -132,7 +134,7 @@ def _check_reachable(address: str, timeout_s: float = 5.0) -> None:
 
 def run_sweep(spec: SweepSpec, out: str | Path, address: str | None = None, cpus: int | None = None,
               resume: bool = False, cpus_per_trial: float = 1.0, fail_trials: set[str] | None = None,
-              records: str | Path | None = None) -> SweepResult:
+              records: str | Path | None = None, retry_failed: bool = False) -> SweepResult:
     """Run every trial of ``spec`` on Ray Tune; results land in ``out`` as they finish.
 
     With a ``[records]`` prefix in the sweep file and a ``records`` folder, every trial
@@ -152,7 +154,9 @@ def run_sweep(spec: SweepSpec, out: str | Path, address: str | None = None, cpus
          "record": str(record_root / record_name(spec.records_prefix, t.trial_id)) if record_root else ""}
         for t in spec.trials
     ]
-    rows: dict[str, dict[str, Any]] = _stored_rows(out, spec, trials) if resume else {}
+    if retry_failed and not resume:
+        raise InputError("--retry-failed continues a sweep: give --resume as well")
+    rows: dict[str, dict[str, Any]] = _stored_rows(out, spec, trials, retry_failed) if resume else {}
     for trial in trials:
         if trial["id"] not in rows and trial["record"] and is_recorded(Path(trial["record"])):
             summary = json.loads(RunLayout(Path(trial["record"])).evaluation.gait.read_text())
@@ -188,8 +192,10 @@ def run_sweep(spec: SweepSpec, out: str | Path, address: str | None = None, cpus
     return SweepResult(out, list(rows.values()))
 
 
-def _stored_rows(out: Path, spec: SweepSpec, trials: list[dict[str, Any]]) -> dict[str, dict[str, Any]]:
-    """The rows of the trials that a stopped sweep finished or failed, from its data files only."""
+def _stored_rows(out: Path, spec: SweepSpec, trials: list[dict[str, Any]],
+                 retry_failed: bool = False) -> dict[str, dict[str, Any]]:
+    """The rows of the trials that a stopped sweep finished (and failed, unless ``retry_failed``), from its
+    data files only."""
     import csv
 
     try:
@@ -209,7 +215,7 @@ def _stored_rows(out: Path, spec: SweepSpec, trials: list[dict[str, Any]]) -> di
             except ValueError:
                 pass  # a damaged result: the trial runs again
     results = out / "results.csv"
-    if results.is_file():
+    if results.is_file() and not retry_failed:
         with open(results, newline="") as handle:
             for row in csv.DictReader(handle):
                 if row.get("status") == "failed" and row.get("trial_id") in stored_ids and row["trial_id"] not in rows:
