@@ -105,6 +105,33 @@ def test_ramp_support_flicker_rises_from_1_to_its_value_in_every_env(tmp_path, m
         apply_overrides(TrainConfig(algo="ppo"), ["ramp_support_flicker=true"]).validate()
 
 
+def test_ramp_scale_known_answers():
+    from planargait.learn.sb3 import ramp_scale
+
+    assert ramp_scale(50, 100) == 0.5 and ramp_scale(500, 100) == 1.0
+    assert ramp_scale(500, 100, start_step=-1) == 0.0  # the gate is shut
+    assert ramp_scale(450, 100, start_step=400) == 0.5 and ramp_scale(300, 100, start_step=400) == 0.0
+
+
+def test_a_gated_ramp_waits_for_long_episodes(tmp_path, monkeypatch):
+    from planargait.sim.walker import WalkerEnv
+
+    seen = []
+    original = WalkerEnv.set_support_flicker_steps
+    monkeypatch.setattr(WalkerEnv, "set_support_flicker_steps", lambda env, n: (seen.append(n), original(env, n)))
+    base = apply_overrides(TrainConfig(algo="ppo", steps=3072, envs=4, log_every_steps=512),
+                           [*TINY_SB3, "ramp_support_flicker=true", "ramp_steps=256", "env.support_flicker_steps=5"])
+    shut = train(apply_overrides(base, ["ramp_after_episode_length=10000"]), out=tmp_path / "shut")
+    assert set(seen) == {1} and {r["ramp_start_step"] for r in _rows(shut.run)} == {"-1"}
+    seen.clear()
+    # Random-action episodes last about 20 steps: the 100th finished episode opens a gate of 1 step.
+    opened = train(apply_overrides(base, ["ramp_after_episode_length=1"]), out=tmp_path / "opened")
+    start = int(_rows(opened.run)[-1]["ramp_start_step"])
+    assert 0 < start < 3072 and seen[0] == 1 and seen[-1] == 5 and seen == sorted(seen)
+    with pytest.raises(InputError, match="gates a ramp"):
+        apply_overrides(TrainConfig(algo="ppo"), ["ramp_after_episode_length=500"]).validate()
+
+
 @pytest.mark.parametrize("algo", ["ppo", "sac"])
 def test_sb3_smoke(tmp_path, algo):
     config = apply_overrides(TrainConfig(algo=algo, steps=256, envs=2, log_every_steps=64), TINY_SB3)

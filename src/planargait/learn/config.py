@@ -26,6 +26,7 @@ from planargait.sim.config import WalkerConfig
 ALGOS = ("reinforce", "ppo", "sac")
 VEC_ENVS = ("dummy", "subproc", "shared")
 PAPER_EPISODES = 500_000
+RAMP_GATE_EPISODES = 100  # finished training episodes whose mean length opens ramp_after_episode_length
 
 
 _f = help_field
@@ -173,6 +174,10 @@ class TrainConfig:
     ramp_steps: int = _f(0, "ppo/sac: env steps over which the ramp_terms reach their weights")
     ramp_support_flicker: bool = _f(False, "ppo/sac: env.support_flicker_steps rises from 1 (any lift ends double "
                                            "support) to its value over ramp_steps, with the ramp_terms")
+    ramp_after_episode_length: int = _f(0, "ppo/sac: the ramp waits until the mean length of the last "
+                                           f"{RAMP_GATE_EPISODES} finished training episodes first reaches this many "
+                                           "control steps (a walk was found), then rises over ramp_steps from there; "
+                                           "0: it starts at the first step")
     env: WalkerConfig = field(default_factory=WalkerConfig, metadata={
         "help": "walker settings (planargait.sim.config.WalkerConfig)"})
     reinforce: ReinforceConfig = field(default_factory=ReinforceConfig, metadata={"help": "REINFORCE settings"})
@@ -202,6 +207,10 @@ class TrainConfig:
         if self.ramp_support_flicker and (self.ramp_steps < 1 or self.algo == "reinforce"):
             raise InputError("ramp_support_flicker needs ramp_steps >= 1 and algo ppo or sac, got ramp_steps = "
                              f"{self.ramp_steps}, algo = {self.algo}")
+        if self.ramp_after_episode_length < 0 or (self.ramp_after_episode_length and not (
+                self.ramp_terms or self.ramp_support_flicker)):
+            raise InputError("ramp_after_episode_length must be >= 0 and gates a ramp: give ramp_terms or "
+                             f"ramp_support_flicker as well, got {self.ramp_after_episode_length}")
         for name, minimum in (("episodes", 1), ("steps", 1), ("envs", 1), ("keep_checkpoints", 1),
                               ("log_every_steps", 1), ("torch_threads", 1), ("update_threads", 0)):
             if getattr(self, name) < minimum:

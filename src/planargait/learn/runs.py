@@ -37,8 +37,8 @@ from planargait.sim.rewards import TERM_NAMES
 
 METRIC_COLUMNS = (
     "env_steps", "episodes", "updates", "return", "episode_length", "policy_loss", "value_loss",
-    *(f"reward_{term}" for term in TERM_NAMES), "wall_time_s",
-)
+    *(f"reward_{term}" for term in TERM_NAMES), "ramp_start_step", "wall_time_s",
+)  # ramp_start_step: where a gated ramp began (-1: not yet; empty: no gate)
 
 
 class RunDir:

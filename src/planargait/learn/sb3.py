@@ -9,6 +9,7 @@ observation stays the paper's 22 numbers.
 from __future__ import annotations
 
 import math
+from collections import deque
 from typing import Any
 
 import numpy as np
@@ -22,7 +23,7 @@ from gymnasium import spaces
 
 from planargait.errors import InputError, TrainingDiverged
 from planargait.learn import artifacts
-from planargait.learn.config import TrainConfig
+from planargait.learn.config import RAMP_GATE_EPISODES, TrainConfig
 from planargait.learn.environments import TrainingEnvFactory, episode_seed
 from planargait.learn.session import TrainingSession
 from planargait.sim.rewards import TERM_NAMES
@@ -120,6 +121,16 @@ def build_policy(config: TrainConfig, obs_dim: int, act_dim: int):
     return policy(observation_space, action_space, lambda _: 0.0, use_sde=use_sde, **policy_kwargs)
 
 
+RAMP_START = "ramp_start_step"
+
+
+def ramp_scale(env_steps: int, ramp_steps: int, start_step: int = 0) -> float:
+    """How far the reward ramp has come, 0..1: linear over ``ramp_steps`` from ``start_step`` (< 0: not started)."""
+    if start_step < 0:
+        return 0.0
+    return min(1.0, max(0.0, (env_steps - start_step) / ramp_steps))
+
+
 class _Capture(KVWriter):
     """Keeps the latest values SB3 logs (its losses), which our metrics rows report."""
 
@@ -145,6 +156,7 @@ class _RunCallback(BaseCallback):
         self.finished: list[dict[str, float]] = []
         self.last_row_step = 0
         self.diverged: str | None = None
+        self.recent_lengths: deque = deque(maxlen=RAMP_GATE_EPISODES)
 
     def _on_training_start(self) -> None:
         self.term_sums = np.zeros((self.training_env.num_envs, len(TERM_NAMES)))
@@ -155,7 +167,12 @@ class _RunCallback(BaseCallback):
         config = self.learner.config
         if not (config.ramp_terms or config.ramp_support_flicker):
             return
-        scale = min(1.0, self.num_timesteps / config.ramp_steps)
+        counters = self.learner.counters
+        if config.ramp_after_episode_length and counters[RAMP_START] < 0:
+            lengths = self.recent_lengths
+            if len(lengths) == lengths.maxlen and np.mean(lengths) >= config.ramp_after_episode_length:
+                counters[RAMP_START] = int(self.num_timesteps)
+        scale = ramp_scale(self.num_timesteps, config.ramp_steps, counters.get(RAMP_START, 0))
         if config.ramp_terms:
             self.training_env.env_method("set_term_scales", dict.fromkeys(config.ramp_terms, scale))
         if config.ramp_support_flicker:
@@ -182,6 +199,7 @@ class _RunCallback(BaseCallback):
                 record = {"return": info["episode"]["r"], "episode_length": info["episode"]["l"]}
                 record.update({f"reward_{t}": v for t, v in zip(TERM_NAMES, self.term_sums[i])})
                 self.finished.append(record)
+                self.recent_lengths.append(info["episode"]["l"])
                 self.term_sums[i] = 0.0
                 self.learner.counters["episodes"] += 1
         self.learner.counters["env_steps"] = int(self.num_timesteps)
@@ -225,6 +243,8 @@ class SB3Learner:
         if init is not None:
             warm_start(self.model, self.venv, init)
         self.counters = {"env_steps": 0, "episodes": 0, "updates": 0}
+        if config.ramp_after_episode_length:
+            self.counters[RAMP_START] = -1  # not yet: the gate is shut
 
     def load_state_dict(self, state: dict) -> None:
         restore_sb3_state(self.model, self.venv, state)
