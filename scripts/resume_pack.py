@@ -9,6 +9,13 @@ deleted once the run is finished and recorded.
     .venv/bin/python scripts/resume_pack.py unpack rf-paper-proposed-s0 runs/  # -> runs/rf-paper-proposed-s0/
     .venv/bin/planargait train --resume runs/rf-paper-proposed-s0
 
+A sweep's unfinished trial packs under its sweep's name, and unpacks where a new sweep of the same
+file resumes it (a recorded trial is skipped, a trial folder with a checkpoint continues from it):
+
+    .venv/bin/python scripts/resume_pack.py pack SWEEPS/reinforce-ablation/trials/TRIAL --name reinforce-ablation/trials/TRIAL
+    .venv/bin/python scripts/resume_pack.py unpack reinforce-ablation/trials/TRIAL sweeps_out/
+    .venv/bin/planargait sweep sweeps/reinforce_ablation.toml --out sweeps_out/reinforce-ablation --cpus 2
+
 A pack holds config.toml, the newest valid checkpoint (safetensors: never code),
 metrics.csv gzipped, and note.json (steps, episodes, when).
 """
@@ -28,12 +35,12 @@ from planargait.learn.runs import RunDir
 PACKS = Path(__file__).resolve().parent.parent / "results" / "resume"
 
 
-def pack(run: Path) -> Path:
+def pack(run: Path, name: str | None = None) -> Path:
     found = RunDir(run).latest_checkpoint()
     if found is None:
         raise SystemExit(f"{run}: no valid checkpoint to pack")
     checkpoint, _ = found
-    target = PACKS / run.name
+    target = PACKS / (name or run.name)
     if target.exists():
         shutil.rmtree(target)
     (target / "checkpoints").mkdir(parents=True)
@@ -66,11 +73,13 @@ def main() -> None:
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("pack")
     p.add_argument("run", type=Path)
+    p.add_argument("--name", help="the pack's path under results/resume/ (default: the run folder's name); a "
+                                  "sweep trial keeps its place: SWEEP/trials/TRIAL, unpacked into the sweeps folder")
     u = sub.add_parser("unpack")
     u.add_argument("name")
     u.add_argument("runs", type=Path)
     args = parser.parse_args()
-    print(pack(args.run) if args.command == "pack" else unpack(args.name, args.runs))
+    print(pack(args.run, args.name) if args.command == "pack" else unpack(args.name, args.runs))
 
 
 if __name__ == "__main__":
