@@ -89,12 +89,19 @@ def test_ramp_terms_scale_the_named_terms_in_every_env(tmp_path):
         apply_overrides(TrainConfig(algo="ppo", ramp_steps=10), ['ramp_terms=["nope"]']).validate()
 
 
-def test_ramp_support_flicker_rises_from_1_to_its_value_in_every_env(tmp_path, monkeypatch):
+@pytest.fixture
+def flicker_calls(monkeypatch):
+    """Every support_flicker_steps that training sets in any env, in order."""
     from planargait.sim.walker import WalkerEnv
 
     seen = []
     original = WalkerEnv.set_support_flicker_steps
     monkeypatch.setattr(WalkerEnv, "set_support_flicker_steps", lambda env, n: (seen.append(n), original(env, n)))
+    return seen
+
+
+def test_ramp_support_flicker_rises_from_1_to_its_value_in_every_env(tmp_path, flicker_calls):
+    seen = flicker_calls
     config = apply_overrides(TrainConfig(algo="ppo", steps=256, envs=2, log_every_steps=64),
                              [*TINY_SB3, "ramp_support_flicker=true", "ramp_steps=128", "env.support_flicker_steps=5"])
     train(config, out=tmp_path / "ramped")
@@ -113,12 +120,8 @@ def test_ramp_scale_known_answers():
     assert ramp_scale(450, 100, start_step=400) == 0.5 and ramp_scale(300, 100, start_step=400) == 0.0
 
 
-def test_a_gated_ramp_waits_for_long_episodes(tmp_path, monkeypatch):
-    from planargait.sim.walker import WalkerEnv
-
-    seen = []
-    original = WalkerEnv.set_support_flicker_steps
-    monkeypatch.setattr(WalkerEnv, "set_support_flicker_steps", lambda env, n: (seen.append(n), original(env, n)))
+def test_a_gated_ramp_waits_for_long_episodes(tmp_path, flicker_calls):
+    seen = flicker_calls
     base = apply_overrides(TrainConfig(algo="ppo", steps=3072, envs=4, log_every_steps=512),
                            [*TINY_SB3, "ramp_support_flicker=true", "ramp_steps=256", "env.support_flicker_steps=5"])
     shut = train(apply_overrides(base, ["ramp_after_episode_length=10000"]), out=tmp_path / "shut")
