@@ -22,26 +22,28 @@ from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.running_mean_std import RunningMeanStd
 from torch import nn
 
+from planargait.sim.walker import CLOCK_OBS_SIZE, OBS_SIZE
+
 # Observation layout of planargait.sim.walker (22 numbers): 0-7 torso, 8-13 left
 # hip/knee/ankle (position, speed), 14-19 the same for the right leg, 20-21 contact;
 # with a gait clock, 22-23 sin and cos of the left leg's phase.
 OBS_MIRROR_INDEX = np.array([0, 1, 2, 3, 4, 5, 6, 7, *range(14, 20), *range(8, 14), 21, 20])
-OBS_MIRROR_SIGN = np.ones(22, dtype=np.float32)
+OBS_MIRROR_SIGN = np.ones(OBS_SIZE, dtype=np.float32)
 OBS_MIRROR_SIGN[[1, 4, 6]] = -1.0  # sin(angle to target), lateral velocity, roll
 # The right leg runs half a cycle behind the left, so the swapped legs' clock is the
 # phase plus one half: sin and cos change sign.
-CLOCK_OBS_MIRROR_INDEX = np.concatenate([OBS_MIRROR_INDEX, [22, 23]])
+CLOCK_OBS_MIRROR_INDEX = np.concatenate([OBS_MIRROR_INDEX, [OBS_SIZE, OBS_SIZE + 1]])
 CLOCK_OBS_MIRROR_SIGN = np.concatenate([OBS_MIRROR_SIGN, np.float32([-1.0, -1.0])])
 ACTION_MIRROR_INDEX = np.array([3, 4, 5, 0, 1, 2])
 
 
 def obs_mirror_layout(n_obs: int) -> tuple[np.ndarray, np.ndarray]:
     """Index and sign of the mirrored observation of ``n_obs`` numbers (22, or 24 with a gait clock)."""
-    if n_obs == 22:
+    if n_obs == OBS_SIZE:
         return OBS_MIRROR_INDEX, OBS_MIRROR_SIGN
-    if n_obs == 24:
+    if n_obs == CLOCK_OBS_SIZE:
         return CLOCK_OBS_MIRROR_INDEX, CLOCK_OBS_MIRROR_SIGN
-    raise ValueError(f"the mirror knows observations of 22 or 24 numbers, got {n_obs}")
+    raise ValueError(f"the mirror knows observations of {OBS_SIZE} or {CLOCK_OBS_SIZE} numbers, got {n_obs}")
 
 
 def mirror_obs(obs):

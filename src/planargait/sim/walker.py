@@ -21,6 +21,8 @@ from planargait.sim.rewards import TERM_NAMES, build_terms, resolve_reward, term
 from planargait.sim.sensing import Sensing
 
 RESET_OPTIONS = ("qpos", "qvel")
+OBS_SIZE = 22  # the paper's observation (the Gymperium layout)
+CLOCK_OBS_SIZE = OBS_SIZE + 2  # with a gait clock: sin and cos of its phase
 _REWARD_KEYS = tuple(f"reward_{name}" for name in TERM_NAMES)
 _PROCESS_LOCAL = ("_physics", "_physics_pid", "_sense")
 
@@ -218,7 +220,7 @@ class WalkerEnv(gym.Env):
         clip = self.observation_clip
         self.clock_cycles_per_step = (None if config.gait_clock_spm is None
                                       else float(config.gait_clock_spm) / 120.0 * self.control_dt)
-        n_obs = 22 if self.clock_cycles_per_step is None else 24
+        n_obs = OBS_SIZE if self.clock_cycles_per_step is None else CLOCK_OBS_SIZE
         self.observation_space = spaces.Box(-clip, clip, (n_obs,), np.float32)
 
         lower, upper = robot.ranges_rad_leg_order(self.joint_ranges_deg)
