@@ -287,6 +287,10 @@ def sweep(
                   f"{len(failed)} failed; results in {result.out}")
     for row in failed:
         console.print(f"[red]failed[/red] {row['trial_id']}: {row.get('error', '')}")
+    if result.unfinished:
+        console.print(f"[yellow]stopped[/yellow] before {len(result.unfinished)} trials finished; continue with "
+                      f"--resume (a running trial goes on from its last checkpoint)")
+        raise typer.Exit(130)
 
 
 @app.command()

@@ -116,3 +116,27 @@ def test_unreachable_cluster_is_a_clear_error_not_a_hang():
     with pytest.raises(InputError, match="not auto or HOST:PORT"):
         connect("ray://nohost", None)
     assert time.time() - start < 20
+
+
+def test_a_stopped_sweep_leaves_its_unstarted_and_stopped_trials_to_resume():
+    # What Tune's fit gives back after SIGINT: a finished trial, a failed one, one stopped mid-run
+    # (no error, no final result) and one never started (no config). It used to crash on the last.
+    from types import SimpleNamespace
+
+    from planargait.sweep.runner import SweepResult, _record_fit_results
+
+    spec = parse_sweep(SMOKE)
+    ids = [t.trial_id for t in spec.trials]
+    trial = {i: {"id": i, "params": {}, "run_dir": f"/runs/{i}"} for i in ids}
+    results = [
+        SimpleNamespace(config={"trial": trial[ids[0]]}, metrics={"status": "ok", "return_mean": 3.0}, error=None),
+        SimpleNamespace(config={"trial": trial[ids[1]]}, metrics={}, error=RuntimeError("boom")),
+        SimpleNamespace(config={"trial": trial[ids[2]]}, metrics={"training_iteration": 4}, error=None),
+        SimpleNamespace(config=None, metrics=None, error=None),
+    ]
+    rows: dict = {}
+    _record_fit_results(rows, spec, results)
+    assert {i: r["status"] for i, r in rows.items()} == {ids[0]: "ok", ids[1]: "failed"}
+    result = SweepResult(None, list(rows.values()), ids)
+    assert [r["trial_id"] for r in result.failed] == [ids[1]]
+    assert result.unfinished == ids[2:]

@@ -20,7 +20,7 @@ import json
 import os
 import socket
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 from urllib.parse import urlparse
@@ -51,10 +51,16 @@ def require_ray():
 class SweepResult:
     out: Path
     rows: list[dict[str, Any]]
+    trial_ids: list[str] = field(default_factory=list)
 
     @property
     def failed(self) -> list[dict[str, Any]]:
-        return [r for r in self.rows if r["status"] != "ok"]
+        return [r for r in self.rows if r["status"] == "failed"]
+
+    @property
+    def unfinished(self) -> list[str]:
+        """The trials that a stopped sweep left to ``--resume``."""
+        return [trial_id for trial_id in self.trial_ids if trial_id not in {r["trial_id"] for r in self.rows}]
 
 
 def run_trial(tune_config: dict[str, Any]) -> dict[str, Any]:
@@ -184,12 +190,11 @@ def run_sweep(spec: SweepSpec, out: str | Path, address: str | None = None, cpus
                                           failure_config=tune.FailureConfig(max_failures=0, fail_fast=False),
                                           callbacks=[recorder]),
             )
-            for result in tuner.fit():
-                _record(rows, spec, result.config["trial"], result.metrics, result.error)
+            _record_fit_results(rows, spec, tuner.fit())
         write_results(out, spec.swept, list(rows.values()))
     finally:
         ray.shutdown()
-    return SweepResult(out, list(rows.values()))
+    return SweepResult(out, list(rows.values()), [t["id"] for t in trials])
 
 
 def _stored_rows(out: Path, spec: SweepSpec, trials: list[dict[str, Any]],
@@ -231,6 +236,20 @@ def _save_spec(out: Path, spec: SweepSpec) -> None:
             "evaluate": {"episodes": spec.eval_episodes, "seed": spec.eval_seed},
             "written": time.strftime("%Y-%m-%d %H:%M:%S")}
     atomic_write_text(out / SPEC_FILE, json.dumps(data, indent=2) + "\n")
+
+
+def _record_fit_results(rows: dict, spec: SweepSpec, results) -> None:
+    """Record what Tune's fit gave back. A stopped sweep (SIGINT) also gives back the trials that never
+    started (no config) and those it stopped mid-run (no error and no final result): they are left out,
+    so that ``--resume`` runs them, rather than being recorded as failures."""
+    for result in results:
+        trial = (result.config or {}).get("trial")
+        if trial is None:
+            continue
+        finished = bool(result.metrics) and result.metrics.get("status") in ("ok", "recorded")
+        if result.error is None and not finished:
+            continue
+        _record(rows, spec, trial, result.metrics, result.error)
 
 
 def _record(rows: dict, spec: SweepSpec, trial: dict[str, Any], metrics: dict[str, Any] | None, error) -> None:
