@@ -1,0 +1,32 @@
+"""scripts/ablation_table.py: the numbers of one trial's record, known answers."""
+
+import importlib.util
+from pathlib import Path
+
+SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "ablation_table.py"
+
+
+def _script():
+    spec = importlib.util.spec_from_file_location("ablation_table", SCRIPT)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_a_trial_record_gives_its_first_full_episode_tail_means_and_held_out_walks(tmp_path):
+    record = tmp_path / "reinforce-ablation-condition-walks-seed-0"
+    (record / "evaluation").mkdir(parents=True)
+    rows = ["env_steps,episodes,episode_length,return"]
+    for i in range(1, 11):  # 10 rows at 100k steps apart; the episodes reach 1000 steps at 700k
+        rows.append(f"{i * 100_000},{i * 10},{1000 if i >= 7 else 100 * i},{10.0 * i}")
+    (record / "metrics.csv").write_text("\n".join(rows) + "\n")
+    (record / "evaluation" / "episodes.csv").write_text(
+        "episode,seed,steps,fell,speed_mps,distance_m\n"
+        "0,1000,1000,False,0.9,15.0\n"   # walks
+        "1,1001,1000,False,0.2,3.0\n"    # stands
+        "2,1002,120,True,1.0,2.0\n")     # falls
+    numbers = _script().trial_numbers(record, episode_steps=1000)
+    assert numbers["first_full_episode_env_steps"] == 700_000
+    assert numbers["final_return"] == 95.0 and numbers["final_steps_per_episode"] == 1000.0  # the rows at 0.9M and 1M
+    assert (numbers["held_out_walks"], numbers["held_out_falls"], numbers["held_out_episodes"]) == (1, 1, 3)
+    assert abs(numbers["held_out_distance_m"] - 20 / 3) < 1e-9
