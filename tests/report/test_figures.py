@@ -57,6 +57,14 @@ def test_save_writes_png_and_svg(tmp_path):
     assert not list(tmp_path.glob(".*"))
 
 
+def test_a_figure_drawn_again_from_the_same_data_is_the_same_file(tmp_path):
+    # scripts/rebuild_results.py redraws the committed figures; a date or random ids would churn them.
+    recording, report = _data()
+    first = save_figure(cycle_angles_figure(recording, report), tmp_path / "a")
+    second = save_figure(cycle_angles_figure(recording, report), tmp_path / "b")
+    assert [p.read_bytes() for p in first] == [p.read_bytes() for p in second]
+
+
 def test_human_reference_curves_and_attribution():
     from planargait.report.analysis import human_reference
 

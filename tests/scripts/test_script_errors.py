@@ -12,6 +12,10 @@ SCRIPTS = Path(__file__).resolve().parents[2] / "scripts"
 @pytest.mark.parametrize("script, args, message", [
     ("record_run.py", ["{missing}", "no-such-record-test"], "no such policy file or run folder"),
     ("pipeline_curves.py", ["--out", "{tmp}/curves", "label=no-such-record-test"], "no record no-such-record-test"),
+    ("records_table.py", ["label=no-such-record-test"], "no evaluation/gait.json"),
+    ("records_table.py", ["no-label"], "is not LABEL=RECORD"),
+    ("reinforce_tables.py", ["walkers", "label=no-such-record-test"], "give LABEL=RECORD"),
+    ("rebuild_results.py", ["{missing}"], "no such file"),
 ])
 def test_a_script_given_a_missing_input_says_so_in_one_line(tmp_path, script, args, message):
     args = [a.format(missing=tmp_path / "missing", tmp=tmp_path) for a in args]

@@ -45,9 +45,11 @@ def save_figure(figure: Figure, stem: str | Path, formats: tuple[str, ...] = ("p
     paths = []
     for fmt in formats:
         path = Path(f"{stem}.{fmt}")
-        with atomic_path(path) as tmp:
+        # No date and fixed ids in an SVG: a figure redrawn from the same records is the same file.
+        metadata = {"Date": None} if fmt == "svg" else None
+        with atomic_path(path) as tmp, plt.rc_context({"svg.hashsalt": "planargait"}):
             # Layouts are set when the figure is built; bbox_inches="tight" would draw it twice.
-            figure.savefig(tmp, format=fmt, dpi=PNG_DPI)
+            figure.savefig(tmp, format=fmt, dpi=PNG_DPI, metadata=metadata)
         paths.append(path)
     plt.close(figure)
     return paths

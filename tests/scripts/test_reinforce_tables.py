@@ -1,13 +1,13 @@
-"""scripts/ablation_table.py: the numbers of one trial's record, known answers."""
+"""scripts/reinforce_tables.py: the numbers of one trial's record, known answers."""
 
 import importlib.util
 from pathlib import Path
 
-SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "ablation_table.py"
+SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "reinforce_tables.py"
 
 
 def _script():
-    spec = importlib.util.spec_from_file_location("ablation_table", SCRIPT)
+    spec = importlib.util.spec_from_file_location("reinforce_tables", SCRIPT)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
