@@ -1,6 +1,5 @@
 """scripts/rebuild_results.py: generated tables in RESULTS.md come from their commands, and RESULTS.md's are current."""
 
-import importlib.util
 import subprocess
 import sys
 from pathlib import Path
@@ -12,13 +11,6 @@ from planargait.errors import InputError
 SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "rebuild_results.py"
 
 
-def _script():
-    spec = importlib.util.spec_from_file_location("rebuild_results", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 TEXT = """# Results
 <!-- table: scripts/results_table.py --method="a b" results/records/x -->
 | stale |
@@ -28,8 +20,8 @@ prose
 """
 
 
-def test_a_table_block_gets_its_commands_output_and_a_figure_is_drawn_only_when_asked():
-    script = _script()
+def test_a_table_block_gets_its_commands_output_and_a_figure_is_drawn_only_when_asked(load_script):
+    script = load_script("rebuild_results")
     calls = []
 
     def run(command):
@@ -51,10 +43,10 @@ def test_a_table_block_gets_its_commands_output_and_a_figure_is_drawn_only_when_
     ("<!-- table: ../outside.py -->\n<!-- end table -->\n", "not a script under scripts/"),
     ('<!-- table: scripts/results_table.py "open -->\n<!-- end table -->\n', "does not parse"),
 ])
-def test_a_bad_marker_is_one_clear_error_and_runs_nothing(text, problem):
+def test_a_bad_marker_is_one_clear_error_and_runs_nothing(load_script, text, problem):
     ran = []
     with pytest.raises(InputError, match=problem):
-        _script().rebuild(text, ran.append, draw_figures=True)
+        load_script("rebuild_results").rebuild(text, ran.append, draw_figures=True)
     assert ran == []
 
 

@@ -1,19 +1,7 @@
 """scripts/reinforce_tables.py: the numbers of one trial's record, known answers."""
 
-import importlib.util
-from pathlib import Path
 
-SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "reinforce_tables.py"
-
-
-def _script():
-    spec = importlib.util.spec_from_file_location("reinforce_tables", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-def test_a_trial_record_gives_its_first_full_episode_tail_means_and_held_out_walks(tmp_path):
+def test_a_trial_record_gives_its_first_full_episode_tail_means_and_held_out_walks(tmp_path, load_script):
     record = tmp_path / "reinforce-ablation-condition-walks-seed-0"
     (record / "evaluation").mkdir(parents=True)
     rows = ["env_steps,episodes,episode_length,return"]
@@ -25,7 +13,7 @@ def test_a_trial_record_gives_its_first_full_episode_tail_means_and_held_out_wal
         "0,1000,1000,False,0.9,15.0\n"   # walks
         "1,1001,1000,False,0.2,3.0\n"    # stands
         "2,1002,120,True,1.0,2.0\n")     # falls
-    numbers = _script().trial_numbers(record, episode_steps=1000)
+    numbers = load_script("reinforce_tables").trial_numbers(record, episode_steps=1000)
     assert numbers["first_full_episode_env_steps"] == 700_000
     assert numbers["final_return"] == 95.0 and numbers["final_steps_per_episode"] == 1000.0  # the rows at 0.9M and 1M
     assert (numbers["held_out_walks"], numbers["held_out_falls"], numbers["held_out_episodes"]) == (1, 1, 3)

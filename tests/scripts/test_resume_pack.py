@@ -1,24 +1,12 @@
 """scripts/resume_pack.py carries an unfinished run, or a sweep's trial, to another machine."""
 
-import importlib.util
-from pathlib import Path
-
 from planargait.learn import TrainConfig, train
 from planargait.learn.runs import RunDir
 
-SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "resume_pack.py"
 
-
-def _script(packs: Path):
-    spec = importlib.util.spec_from_file_location("resume_pack", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    module.PACKS = packs
-    return module
-
-
-def test_a_sweep_trial_packs_under_its_sweep_and_unpacks_where_a_sweep_resumes_it(tmp_path):
-    script = _script(tmp_path / "resume")
+def test_a_sweep_trial_packs_under_its_sweep_and_unpacks_where_a_sweep_resumes_it(tmp_path, load_script):
+    script = load_script("resume_pack")
+    script.PACKS = tmp_path / "resume"
     run = tmp_path / "sweeps" / "ablation" / "trials" / "condition=walks,seed=0"
     train(TrainConfig(episodes=4, envs=2), out=run)
     packed = script.pack(run, "ablation/trials/condition=walks,seed=0")
