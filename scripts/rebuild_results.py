@@ -71,20 +71,38 @@ def rebuild(text: str, run: Callable[[list[str]], str], draw_figures: bool) -> t
         block = Block(match.group(1), script_command(match.group(2), index), index)
         if block.kind == "figure":
             if draw_figures:
-                run(block.command)
+                try:
+                    run(block.command)
+                except InputError as error:
+                    raise InputError(f"RESULTS.md line {block.line}: {error}") from None
             continue
-        try:
-            end = lines.index(END, index)
-        except ValueError:
-            raise InputError(f"RESULTS.md line {block.line}: a table with no {END!r} after it; add one") from None
+        end = _end_of_table(lines, index)
+        if end is None:
+            raise InputError(f"RESULTS.md line {block.line}: a table with no {END!r} after it (before the next "
+                             "marker); add one")
         old = lines[index:end]
-        new = run(block.command).rstrip("\n").split("\n")
+        try:
+            new = run(block.command).rstrip("\n").split("\n")
+        except InputError as error:
+            raise InputError(f"RESULTS.md line {block.line}: {error}") from None
         if new != old:
             changed.append(block)
         out.extend(new)
         out.append(END)
         index = end + 1
     return "\n".join(out), changed
+
+
+def _end_of_table(lines: list[str], start: int) -> int | None:
+    """The index of the end marker that closes the table opened before ``start``; None when a start marker, or the
+    end of the text, comes first (pairing it with a later table's end would delete what lies between)."""
+    for index in range(start, len(lines)):
+        line = lines[index].strip()
+        if line == END:
+            return index
+        if MARKER.match(line):
+            return None
+    return None
 
 
 def run_script(command: list[str]) -> str:
@@ -106,19 +124,26 @@ def run_script(command: list[str]) -> str:
     except SystemExit as stop:
         code = stop.code if isinstance(stop.code, int) else (0 if stop.code is None else 1)
         if not isinstance(stop.code, (int, type(None))):
-            stderr.write(str(stop.code))
+            stderr.write(str(stop.code).strip().splitlines()[0] if str(stop.code).strip() else "")
+    except Exception as error:  # a script's own bug: name it and the marker, not a traceback of this runner
+        code = 1
+        stderr.write(f"{type(error).__name__}: {error}")
     finally:
         sys.argv = saved_argv
         os.chdir(saved_cwd)
+        if "matplotlib.pyplot" in sys.modules:
+            sys.modules["matplotlib.pyplot"].close("all")  # a script that left a figure open
     if code != 0:
         last = (stderr.getvalue().strip().splitlines() or ["no message"])[-1]
-        raise InputError(f"{Path(command[0]).name} failed ({last}); fix the records or the marker in RESULTS.md")
+        raise InputError(f"{Path(command[0]).name} failed ({last}); fix the records or the marker")
+    sys.stderr.write(stderr.getvalue())
     return stdout.getvalue()
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--check", action="store_true")
+    parser.add_argument("--check", action="store_true",
+                        help="write nothing and draw nothing; exit 1, naming them, if tables differ from the records")
     parser.add_argument("results", nargs="?", type=Path, default=RESULTS)
     args = parser.parse_args()
     if not args.results.is_file():

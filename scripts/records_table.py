@@ -57,8 +57,8 @@ def _milestones(metrics: dict[str, np.ndarray] | None) -> str:
     full = np.flatnonzero(metrics["episode_length"] >= MAX_EPISODE_STEPS)
     first = f"{steps[full[0]] / 1e6:.2f}M" if full.size else "never"
     gate = metrics.get("ramp_start_step")
-    if gate is None:
-        return first
+    if gate is None:  # trained before the gated ramp existed
+        return f"n/a / {first}"
     opened = gate[np.isfinite(gate) & (gate >= 0)]
     return f"{opened[-1] / 1e6:.2f}M / {first}" if opened.size else f"shut / {first}"
 
@@ -72,7 +72,7 @@ ROWS: list[tuple[str, Callable[[GaitReport], str], str]] = [
     ("heel strike L / R, toe off L / R",
      lambda g: f"{_legs(g, 'heel_strike_ratio')}, {_legs(g, 'toe_off_ratio')}", ">= 0.9"),
     ("PV1 / PV2 / PV3 left (%), PV1 asymmetry",
-     lambda g: " / ".join(_num(v, 1) for v in g.legs["left"].pv) + f", {_num(g.symmetry.pv1_diff, 1)}",
+     lambda g: " / ".join(_num(v, 1) for v in (g.legs["left"].pv or [None] * 3)) + f", {_num(g.symmetry.pv1_diff, 1)}",
      "PV3 <= 2.9, asymmetry <= 5"),
     ("u3 angle from the human's L / R (deg)", lambda g: _legs(g, "u3_reference_angle_deg", 1), ""),
     *((f"{segment} RMS (deg) / r, L and R", (lambda s: lambda g: _waveform(g, s))(segment), "<= 10 / >= 0.9")
@@ -92,7 +92,7 @@ def _near(metrics: dict[str, np.ndarray] | None, key: str, at_steps: float) -> f
         return float("nan")
     steps = metrics["env_steps"]
     window = np.abs(steps - at_steps) <= 0.02 * steps[-1]
-    return float(np.nanmean(metrics[key][window])) if window.any() and at_steps <= steps[-1] else float("nan")
+    return float(np.nanmean(metrics[key][window])) if window.any() else float("nan")
 
 
 def _tail(metrics: dict[str, np.ndarray], key: str) -> float:
@@ -132,10 +132,14 @@ def main(args: list[str]) -> None:
         raise InputError(f"--lengths-at {','.join(lengths_at)}: give millions of env steps, e.g. 0.5,1,2") from None
     columns: list[tuple[str, list[tuple[GaitReport, dict | None]]]] = []
     for item in args:
+        if item.startswith("--"):
+            raise InputError(f"{item}: not an option of this script; it has --lengths-at M,... and --terms NAME,...")
         label, sep, names = item.partition("=")
         if not sep:
             raise InputError(f"{item!r} is not LABEL=RECORD; give e.g. \"clock4 s0=ppo-humanlike-clock4-fast-s0\"")
         columns.append((label, [_load(name) for name in names.split(",")]))
+    if not columns:
+        raise InputError("no LABEL=RECORD given; give at least one, e.g. \"clock4 s0=ppo-humanlike-clock4-fast-s0\"")
 
     def row(label: str, cell: Callable[[GaitReport, dict | None], str], target: str = "") -> None:
         print(f"| {label} | " + " | ".join(SEEDS.join(cell(g, m) for g, m in members) for _, members in columns)

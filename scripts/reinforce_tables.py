@@ -15,7 +15,8 @@ paper: the measures of the paper's Tables 5 and 6, each record beside the paper'
 ablation: one row per condition of a sweep whose trials write records (results/records/<prefix>-<trial
 id>; a trial without one is shown as not run). Per trial: the env steps to its first training episode
 of the full length, the mean return and steps per episode over the last tenth of its env steps, and the
-held-out walks, falls, distance and speed; each cell the seeds' values in order (``a / b``). With --out,
+held-out walks, falls, distance and speed; each cell the seeds' values in order (``a ; b``, a dash for a
+seed not recorded yet). With --out,
 STEM.json (every number behind the table) and STEM.png/.svg (steps per episode, return and policy loss
 against env steps, mean and spread across seeds per condition).
 """
@@ -41,55 +42,87 @@ WALK_SPEED_MPS = 0.5
 LEGS = ("left", "right")
 
 
+def _float(text: str | None) -> float:
+    """A CSV cell as a number (an empty cell, as NaN is written, or a missing one: NaN)."""
+    try:
+        return float(text)
+    except (TypeError, ValueError):
+        return float("nan")
+
+
+def _mean(values: list[float]) -> float | None:
+    finite = [v for v in values if np.isfinite(v)]
+    return float(np.mean(finite)) if finite else None
+
+
 def trial_numbers(record: Path, episode_steps: int) -> dict[str, Any]:
+    """One record's numbers; None where its data have none (no finite value), never NaN."""
+    from planargait.errors import InputError
+
     metrics = read_metrics(RunLayout(record).metrics)
     steps, lengths, returns = metrics["env_steps"], metrics["episode_length"], metrics["return"]
     full = np.flatnonzero(lengths >= episode_steps)
     tail = steps >= steps[-1] * 0.9
-    with open(RunLayout(record).evaluation.path / "episodes.csv", newline="") as handle:
+    episodes_csv = RunLayout(record).evaluation.path / "episodes.csv"
+    if not episodes_csv.is_file():
+        raise InputError(f"{record}: no evaluation/episodes.csv; record the run again with scripts/record_run.py")
+    with open(episodes_csv, newline="") as handle:
         episodes = list(csv.DictReader(handle))
     fell = [row["fell"] == "True" for row in episodes]
-    walks = [not f and int(row["steps"]) >= episode_steps and float(row["speed_mps"]) >= WALK_SPEED_MPS
+    walks = [not f and _float(row["steps"]) >= episode_steps and _float(row["speed_mps"]) >= WALK_SPEED_MPS
              for f, row in zip(fell, episodes)]
     return {
         "record": record.name,
         "env_steps": int(steps[-1]),
         "episodes": int(metrics["episodes"][-1]),
         "first_full_episode_env_steps": int(steps[full[0]]) if full.size else None,
-        "final_return": float(np.nanmean(returns[tail])),
-        "final_steps_per_episode": float(np.nanmean(lengths[tail])),
+        "final_return": _mean(list(returns[tail])),
+        "final_steps_per_episode": _mean(list(lengths[tail])),
         "held_out_episodes": len(episodes),
         "held_out_falls": int(sum(fell)),
         "held_out_walks": int(sum(walks)),
-        "walk_speeds_mps": [float(row["speed_mps"]) for w, row in zip(walks, episodes) if w],
-        "held_out_steps_mean": float(np.mean([int(r["steps"]) for r in episodes])),
-        "held_out_distance_m": float(np.mean([float(r["distance_m"]) for r in episodes])),
-        "held_out_speed_mps": float(np.mean([float(r["speed_mps"]) for r in episodes])),
+        "walk_speeds_mps": [_float(row["speed_mps"]) for w, row in zip(walks, episodes) if w],
+        "held_out_steps_mean": _mean([_float(r["steps"]) for r in episodes]),
+        "held_out_distance_m": _mean([_float(r["distance_m"]) for r in episodes]),
+        "held_out_speed_mps": _mean([_float(r["speed_mps"]) for r in episodes]),
     }
 
 
-COLUMNS = [
-    ("first 1000-step episode (M env steps)", "first_full_episode_env_steps", lambda v: "never" if v is None else f"{v / 1e6:.2f}"),
-    ("return, last tenth", "final_return", lambda v: f"{v:.0f}"),
-    ("steps per episode, last tenth", "final_steps_per_episode", lambda v: f"{v:.0f}"),
-    ("held out: walk / fall (of 20)", None, None),
-    ("held out: distance (m)", "held_out_distance_m", lambda v: f"{v:.1f}"),
-    ("held out: speed (m/s)", "held_out_speed_mps", lambda v: f"{v:.2f}"),
-]
+def _fmt(digits: int, scale: float = 1.0, none: str = "n/a"):
+    return lambda v: none if v is None else f"{v / scale:.{digits}f}"
 
 
-def markdown(table: dict[str, list[dict[str, Any] | None]]) -> str:
-    lines = ["| condition | seeds | " + " | ".join(c[0] for c in COLUMNS) + " |",
-             "| --- | --- | " + " | ".join("---" for _ in COLUMNS) + " |"]
+SEEDS = " ; "  # between the seeds of a condition, in the sweep's order
+NOT_RUN = "–"
+
+
+def columns(episode_steps: int, eval_episodes: int) -> list[tuple[str, str | None, Any]]:
+    return [
+        (f"first {episode_steps}-step training episode (M env steps)", "first_full_episode_env_steps",
+         _fmt(2, 1e6, none="never")),
+        ("return, last tenth", "final_return", _fmt(0)),
+        ("steps per episode, last tenth", "final_steps_per_episode", _fmt(0)),
+        (f"held out: walk / fall (of {eval_episodes})", None, lambda t: f"{t['held_out_walks']} / {t['held_out_falls']}"),
+        ("held out: distance (m)", "held_out_distance_m", _fmt(1)),
+        ("held out: speed (m/s)", "held_out_speed_mps", _fmt(2)),
+    ]
+
+
+def markdown(table: dict[str, list[dict[str, Any] | None]], episode_steps: int = MAX_EPISODE_STEPS,
+             eval_episodes: int = 20) -> str:
+    """Each cell the seeds' values in the sweep's order, a seed not yet recorded as a dash."""
+    layout = columns(episode_steps, eval_episodes)
+    lines = ["| condition | seeds | " + " | ".join(c[0] for c in layout) + " |",
+             "| --- | --- | " + " | ".join("---" for _ in layout) + " |"]
     for condition, trials in table.items():
         done = [t for t in trials if t is not None]
         cells = []
-        for _, key, fmt in COLUMNS:
-            if key is None:
-                cells.append(" / ".join(f"{t['held_out_walks']}, {t['held_out_falls']}" for t in done))
-            else:
-                cells.append(" / ".join(fmt(t[key]) for t in done))
-        lines.append(f"| `{condition}` | {len(done)} of {len(trials)} | " + " | ".join(c or "not run" for c in cells) + " |")
+        for _, key, fmt in layout:
+            if not done:
+                cells.append("not run")
+                continue
+            cells.append(SEEDS.join(NOT_RUN if t is None else fmt(t) if key is None else fmt(t[key]) for t in trials))
+        lines.append(f"| `{condition}` | {len(done)} of {len(trials)} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
@@ -113,7 +146,7 @@ def walkers(args) -> None:
         numbers = trial_numbers(record, MAX_EPISODE_STEPS)
         speeds = numbers["walk_speeds_mps"]
         spread = f" ({min(speeds):.2f}-{max(speeds):.2f})" if speeds else ""
-        stand = numbers["held_out_episodes"] - numbers["held_out_walks"] - numbers["held_out_falls"]
+        stand = numbers["held_out_episodes"] - numbers["held_out_walks"] - numbers["held_out_falls"]  # full, slow
         print(f"| {label} | {numbers['env_steps'] / 1e6:.2f}M | {numbers['episodes']:,} "
               f"({numbers['episodes'] / 5000:.1f} %) | {numbers['held_out_walks']} of {numbers['held_out_episodes']}"
               f"{spread} | {stand} | {numbers['held_out_falls']} |")
@@ -165,15 +198,16 @@ def ablation(args) -> None:
 
         raise InputError(f"{args.sweep_file} has no [records] prefix; give a sweep whose trials write records")
     table: dict[str, list[dict[str, Any] | None]] = {}
+    episode_steps = spec.trials[0].config.env.max_episode_steps or MAX_EPISODE_STEPS
     curves: dict[str, list[dict[str, np.ndarray]]] = {}
     for trial in spec.trials:
         condition = str(trial.params.get("condition", trial.trial_id))
         record = args.records / record_name(spec.records_prefix, trial.trial_id)
         done = RunLayout(record).evaluation.gait.is_file()
-        table.setdefault(condition, []).append(trial_numbers(record, trial.config.env.max_episode_steps or MAX_EPISODE_STEPS) if done else None)
+        table.setdefault(condition, []).append(trial_numbers(record, episode_steps) if done else None)
         if done:
             curves.setdefault(condition, []).append(read_metrics(RunLayout(record).metrics))
-    print(markdown(table))
+    print(markdown(table, episode_steps, spec.eval_episodes))
     if args.out:
         from planargait.atomic import atomic_write_text
         from planargait.report.curves import learning_curves_figure

@@ -289,7 +289,8 @@ def sweep(
         console.print(f"[red]failed[/red] {row['trial_id']}: {row.get('error', '')}")
     if result.unfinished:
         console.print(f"[yellow]stopped[/yellow] before {len(result.unfinished)} trials finished; continue with "
-                      f"--resume (a running trial goes on from its last checkpoint)")
+                      f"--resume (a running trial goes on from its last checkpoint; add --retry-failed for one "
+                      f"that the stop made fail)")
         raise typer.Exit(130)
 
 

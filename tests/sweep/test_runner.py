@@ -140,3 +140,18 @@ def test_a_stopped_sweep_leaves_its_unstarted_and_stopped_trials_to_resume():
     result = SweepResult(None, list(rows.values()), ids)
     assert [r["trial_id"] for r in result.failed] == [ids[1]]
     assert result.unfinished == ids[2:]
+
+
+def test_a_stopped_sweep_says_how_to_go_on_and_exits_130(tmp_path, monkeypatch, capsys):
+    from planargait import cli
+    from planargait.sweep import runner
+
+    sweep = tmp_path / "s.toml"
+    sweep.write_text('[base]\nalgo = "reinforce"\nepisodes = 3\n[grid]\nseed = [0, 1]\n')
+    stopped = lambda spec, target, **options: runner.SweepResult(tmp_path, [], [t.trial_id for t in spec.trials])  # noqa: E731
+    monkeypatch.setattr(runner, "run_sweep", stopped)
+    with pytest.raises(SystemExit) as stop:
+        cli.main(["sweep", str(sweep), "--out", str(tmp_path / "out")])
+    assert stop.value.code == 130
+    out = " ".join(capsys.readouterr().out.split())
+    assert "stopped before 2 trials finished" in out and "--resume" in out
