@@ -651,6 +651,7 @@ def test_contact_schedule_needs_a_clock(make_walker):
     ({"gait_clock_spm": -110.0}, "gait_clock_spm must be"),
     ({"clock_duty_factor": 1.0}, "clock_duty_factor must lie"),
     ({"clock_duty_factor": 0.6, "clock_slack": 0.25}, "clock_slack must lie"),
+    ({"clock_coupling": 1.5}, "clock_coupling must lie"),
 ])
 def test_clock_settings_are_checked(settings, message):
     from planargait.errors import InputError

@@ -83,6 +83,9 @@ class WalkerConfig:
                                        "the left")
     clock_slack: float = _f(0.05, "the share of a cycle either side of each touchdown and liftoff of the schedule "
                                   "in which contact_schedule charges nothing")
+    clock_coupling: float = _f(0.0, "the share of its phase error that the gait clock takes up at each touchdown "
+                                    "(the touchdown's leg phase against its scheduled 0): 0 a fixed clock, 1 a "
+                                    "clock reset by every touchdown (planargait.sim.gait_clock)")
     joint_limit_threshold: float = _f(0.99, "scaled joint position counted as at the limit (the joint term)")
     observation_clip: float = _f(5.0, "observation bound")
     solver_iterations: int = _f(5, "PyBullet solver iterations (Gymperium's)")
@@ -130,6 +133,8 @@ class WalkerConfig:
             value = getattr(self, name)
             if len(value) != 2 or not value[0] < value[1]:
                 raise InputError(f"{name} must be [low, high] with low < high, in deg, got {value!r}")
+        if not 0.0 <= self.clock_coupling <= 1.0:
+            raise InputError(f"clock_coupling must lie in [0, 1], got {self.clock_coupling!r}")
         if not 0.0 < self.clock_duty_factor < 1.0:
             raise InputError(f"clock_duty_factor must lie in (0, 1), got {self.clock_duty_factor!r}")
         if not 0.0 <= self.clock_slack < 0.5 * min(self.clock_duty_factor, 1.0 - self.clock_duty_factor):
