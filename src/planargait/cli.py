@@ -224,6 +224,7 @@ def evaluate(
     figures: Annotated[bool, typer.Option(help="Write the figures.")] = True,
     human_loop: Annotated[bool, typer.Option("--human-loop", help="Draw the bundled human trial's loop in the elevation-angle figure.")] = False,
     out: Annotated[Path | None, typer.Option("--out", help="Output folder (default: RUN/evaluation or ./<policy>_evaluation).")] = None,
+    set_: Annotated[list[str], typer.Option("--set", help="Evaluate in a changed world: env.KEY=VALUE or reward_weights.KEY=VALUE (e.g. env.ground_friction=0.5). Repeatable.")] = [],  # noqa: B006
 ) -> None:
     """Evaluate a trained walker: deterministic rollouts, gait reports and figures.
 
@@ -233,7 +234,8 @@ def evaluate(
     from planargait.pipelines import evaluate as run_evaluation
 
     result = run_evaluation(policy, out=out, episodes=episodes, seed=seed, preset=preset, backend=backend, video=video,
-                            figures=figures, human_loop=human_loop, progress=lambda done, total: console.print(f"episode {done}/{total}", end="\r"))
+                            figures=figures, human_loop=human_loop, overrides=set_,
+                            progress=lambda done, total: console.print(f"episode {done}/{total}", end="\r"))
     print_evaluation(result)
     console.print(f"wrote the evaluation to {result.out}")
 

@@ -62,6 +62,23 @@ def test_bad_input(tiny_run, tmp_path):
     assert not (tmp_path / "e").exists()
 
 
+def test_an_evaluation_in_a_changed_world_uses_and_records_the_change(tiny_run, tmp_path):
+    plain = evaluate(tiny_run, out=tmp_path / "plain", episodes=1, seed=3, figures=False)
+    icy = evaluate(tiny_run, out=tmp_path / "icy", episodes=1, seed=3, figures=False,
+                   overrides=["env.ground_friction=0.05", "reward_weights.alive=0.5"])
+    assert icy.config.env.ground_friction == 0.05 and icy.config.reward_weights["alive"] == 0.5
+    assert plain.config.env.ground_friction != 0.05
+    assert json.loads((tmp_path / "icy" / "gait.json").read_text())["overrides"] == [
+        "env.ground_friction=0.05", "reward_weights.alive=0.5"]
+    assert "overrides" not in json.loads((tmp_path / "plain" / "gait.json").read_text())
+    assert icy.episodes[0].episode_return != plain.episodes[0].episode_return
+    with pytest.raises(InputError, match="changes only env"):
+        evaluate(tiny_run, out=tmp_path / "bad", episodes=1, overrides=["seed=3"])
+    with pytest.raises(InputError, match="ground_friction"):
+        evaluate(tiny_run, out=tmp_path / "bad", episodes=1, overrides=["env.ground_friction=fast"])
+    assert not (tmp_path / "bad").exists()
+
+
 def test_aggregate_means_spreads_and_falls():
     a = {"steps": 100, "fell": True, "speed_mps": 1.0, "legs": {"left": {"pv": [80, 19, 1], "cycle_basis": "heel_strike"},
                                                               "right": {"pv": [70, 28, 2], "cycle_basis": "heel_strike"}},

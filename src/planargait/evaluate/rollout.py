@@ -8,12 +8,13 @@ Everything is staged in a hidden folder and moved into place at the end.
 
 from __future__ import annotations
 
+import copy
 import csv
 import dataclasses
 import io
 import json
 from dataclasses import dataclass
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -50,13 +51,26 @@ class Evaluation:
     summary: dict[str, Any]
 
 
-def evaluation_config(policy: LoadedPolicy, preset: str | None, backend: str | None = None) -> TrainConfig:
-    """The policy's training config, with another reward preset or physics engine if asked (same observation)."""
+EVALUATION_OVERRIDES = ("env.", "reward_weights.")  # what an evaluation may change: the world and the reward
+
+
+def evaluation_config(policy: LoadedPolicy, preset: str | None, backend: str | None = None,
+                      overrides: Sequence[str] = ()) -> TrainConfig:
+    """The policy's training config, with another reward preset or physics engine if asked (same observation),
+    and ``overrides`` (``env.KEY=VALUE`` or ``reward_weights.KEY=VALUE``, as ``--set``) applied."""
+    from planargait.learn.config import apply_overrides
+
     config = policy.config
     if preset is not None:
         config = dataclasses.replace(config, preset=preset)
     if backend is not None:
         config = dataclasses.replace(config, env=config.env.updated({"backend": backend}, source="--backend"))
+    for item in overrides:
+        if not item.strip().startswith(EVALUATION_OVERRIDES):
+            raise InputError(f"--set {item!r}: an evaluation changes only env.* and reward_weights.* settings "
+                             "(the policy was trained with the rest); e.g. --set env.clock_coupling=0.3")
+    if overrides:
+        config = apply_overrides(copy.deepcopy(config), list(overrides))
     return config.validate()
 
 
@@ -125,7 +139,8 @@ def _maybe_render(env, step: int, render_steps, frames: dict) -> None:
 
 def evaluate_policy(policy_or_run: str | Path, out: str | Path | None = None, episodes: int = 5, seed: int = 0,
                     preset: str | None = None, progress=None, backend: str | None = None,
-                    extras: Callable[[Evaluation, Path, Path | None], Any] | None = None) -> Evaluation:
+                    extras: Callable[[Evaluation, Path, Path | None], Any] | None = None,
+                    overrides: Sequence[str] = ()) -> Evaluation:
     """Evaluate a policy (file, run folder or checkpoint) and write the numbers into ``out``.
 
     ``extras(evaluation, staging_folder, run_folder)`` adds files (figures, videos) before the
@@ -138,7 +153,7 @@ def evaluate_policy(policy_or_run: str | Path, out: str | Path | None = None, ep
 
     source = resolve_policy_source(policy_or_run)
     policy = load_policy(source)
-    config = evaluation_config(policy, preset, backend)
+    config = evaluation_config(policy, preset, backend, overrides)
     check_observation_size(policy, config)
     out = Path(out) if out is not None else default_out(source)
     final = EvaluationLayout(out)
@@ -162,6 +177,8 @@ def evaluate_policy(policy_or_run: str | Path, out: str | Path | None = None, ep
         summary["policy"] = {"source": str(source), "algo": policy.algo, "trained_preset": policy.config.preset}
         summary["preset"] = config.preset
         summary["engine"] = config.env.backend
+        if overrides:
+            summary["overrides"] = list(overrides)
         summary["seeds"] = [r.seed for r in results]
         summary["return_mean"] = float(np.mean([r.episode_return for r in results]))
         atomic_write_text(staging.gait, json.dumps(summary, indent=2, allow_nan=False) + "\n")
