@@ -222,6 +222,7 @@ class WalkerEnv(gym.Env):
         self.clock_cycles_per_step = (None if config.gait_clock_spm is None
                                       else float(config.gait_clock_spm) / 120.0 * self.control_dt)
         self.clock_coupling = float(config.clock_coupling)
+        self._clock_locks = self.clock_coupling > 0.0 and self.clock_cycles_per_step is not None
         n_obs = OBS_SIZE if self.clock_cycles_per_step is None else CLOCK_OBS_SIZE
         self.observation_space = spaces.Box(-clip, clip, (n_obs,), np.float32)
 
@@ -513,9 +514,10 @@ class WalkerEnv(gym.Env):
         self._potential = dist
         self._step_index += 1
         events = self._events.update(sense.contact, sense.s_min, sense.s_max)
-        if self.clock_coupling and self.clock_cycles_per_step is not None and any(e.kind == "touchdown" for e in events):
-            self._clock_phase = phase_after_touchdowns(self._clock_phase, (e for e in events if e.kind == "touchdown"),
-                                                       self.clock_cycles_per_step, self.clock_coupling)
+        touchdowns = [e for e in events if e.kind == "touchdown"] if self._clock_locks and events else ()
+        if touchdowns:
+            self._clock_phase = phase_after_touchdowns(self._clock_phase, touchdowns, self.clock_cycles_per_step,
+                                                       self.clock_coupling)
             obs[-2:] = math.sin(2.0 * math.pi * self._clock_phase), math.cos(2.0 * math.pi * self._clock_phase)
         step = StepInput(self._step_index, actions, sense.qd, sense.elevation, pitch, healthy, advance_m, n_joint,
                          sense.contact, events, sense.points, sense.s_max, self._clock_phase)
