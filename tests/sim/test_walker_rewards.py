@@ -328,6 +328,8 @@ def test_free_ranges_are_checked(make_walker):
         make_walker(knee_loading_free_deg=-1.0)
     with pytest.raises(InputError, match="loading_s"):
         make_walker(loading_s=0.0)
+    with pytest.raises(InputError, match="pv3_free_percent"):
+        make_walker(pv3_free_percent=-1.0)
 
 
 def test_the_reward_tables_are_generated_from_the_registry():
@@ -659,3 +661,50 @@ def test_clock_settings_are_checked(settings, message):
 
     with pytest.raises(InputError, match=message):
         WalkerConfig(**settings)
+
+
+def test_pv3_excess_charges_the_pv3_of_each_complete_cycle_past_the_free_share():
+    import dataclasses
+
+    from planargait.gait.events import LegEvent
+    from planargait.sim.config import WalkerConfig
+    from planargait.sim.reward_terms import PlaneVarianceExcess
+
+    phase = np.linspace(0.0, 2.0 * np.pi, 60, endpoint=False)
+    thigh, shank = 20 * np.sin(phase), 30 * np.sin(phase - 1.0)
+
+    def cycle(off_plane_deg):
+        foot = 0.5 * thigh + 1.2 * shank + 90.0 + off_plane_deg * np.cos(3 * phase)
+        return np.stack([thigh, shank, foot], axis=1)
+
+    def closed_cycles(term, loops):
+        """(value, scores) at each heel strike; the k-th ends loop k - 1."""
+        land = LegEvent(0, "touchdown", "heel", 0, 0.0, 0.1)
+        closed, step_index = [], 0
+        for loop in loops:
+            for row, angles in enumerate(loop):
+                step = dataclasses.replace(_step_input(step_index, [land] if row == 0 else []),
+                                           elevation_deg=np.stack([angles, angles]))
+                value = term(step)
+                if row == 0:
+                    closed.append((value, [score for _, _, score in step.scores]))
+                step_index += 1
+        return closed
+
+    pv3 = pca(cycle(18.0)).pv[2]
+    assert 2.0 < pv3 < 7.0
+    term = PlaneVarianceExcess(10.0, WalkerConfig(pv3_free_percent=2.0), "rad")
+    closed = closed_cycles(term, [cycle(0.0), cycle(0.0), cycle(18.0), cycle(0.0)[:1]])
+    # The first heel strike closes no cycle; a planar loop is free; off the plane a cycle costs its PV3 past
+    # 2 % over a 5-point span.
+    assert closed[0] == (0.0, [])
+    assert closed[1][0] == 0.0 and closed[1][1][0].pv3 == pytest.approx(0.0, abs=1e-9)
+    assert closed[3][1][0].pv3 == pytest.approx(pv3)
+    assert closed[3][0] == pytest.approx(-10.0 * (pv3 - 2.0) / 5.0)
+    assert closed[3][1][0].reward == closed[3][0]
+    term.reset()
+    assert closed_cycles(term, [cycle(18.0)[:1]]) == [(0.0, [])]  # a reset forgets the cycle under way
+    # Past free + 5 points the cost stops at w.
+    assert pca(cycle(25.0)).pv[2] > 5.0
+    strict = PlaneVarianceExcess(10.0, WalkerConfig(pv3_free_percent=0.0), "rad")
+    assert closed_cycles(strict, [cycle(0.0), cycle(25.0), cycle(0.0)[:1]])[2][0] == -10.0

@@ -72,6 +72,9 @@ class WalkerConfig:
                                 "the first 10-15 % of a 1.1 s cycle)")
     ankle_free_deg: tuple = _f((-25.0, 10.0), "the ankle range (dorsiflexion +) that ankle_range leaves free, deg "
                                               "(the bundled human trials: -22 to 4; the joint's stops: -45 and 25)")
+    pv3_free_percent: float = _f(2.0, "the PV3 of one cycle (heel strike to heel strike) that pv3_excess leaves "
+                                      "free, percent; past it the penalty grows linearly to w at 5 points more "
+                                      "(issue 6's target: 2.9; humanlike-ppo: 1.1)")
     thigh_free_deg: tuple = _f((-20.0, 25.0), "the thigh elevation range that thigh_range leaves free, deg (the "
                                               "bundled human trials: -15 to 20)")
     gait_clock_spm: float | None = _f(None, "none (the paper's 22 observations), or the cadence of a gait clock, "
@@ -116,6 +119,8 @@ class WalkerConfig:
                 raise InputError(f"{name} must be a positive number or none, got {value!r}")
         if self.support_flicker_steps < 1:
             raise InputError(f"support_flicker_steps must be >= 1, got {self.support_flicker_steps}")
+        if not 0.0 <= self.pv3_free_percent < 100.0:
+            raise InputError(f"pv3_free_percent must lie in [0, 100), got {self.pv3_free_percent!r}")
         if not 0.0 <= self.knee_free_deg < KNEE_LIMIT_DEG:
             raise InputError(f"knee_free_deg must lie in [0, {KNEE_LIMIT_DEG:g}) deg, got {self.knee_free_deg!r}")
         if not 0.0 <= self.torso_free_deg < math.degrees(self.healthy_pitch):

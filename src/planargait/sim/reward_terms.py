@@ -11,13 +11,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
 from planargait.errors import InputError
-from planargait.gait.accumulator import PlanarAccumulator
+from planargait.gait.accumulator import CycleScore, PlanarAccumulator
 from planargait.gait.events import HEEL_MAX_S
 from planargait.gait.kinematics import ankle_angle_deg
 from planargait.sim.config import KNEE_LIMIT_DEG, WalkerConfig
@@ -477,6 +477,10 @@ class CycleTerm(TermCompute):
     def make_accumulator(self, weight: float, min_samples: int) -> PlanarAccumulator:
         raise NotImplementedError
 
+    def rescore(self, score: CycleScore) -> CycleScore:
+        """The score this term pays for one cycle (default: the accumulator's)."""
+        return score
+
     def reset(self) -> None:
         self.accumulator.reset()
         self.seen = [False, False]
@@ -487,6 +491,7 @@ class CycleTerm(TermCompute):
             if event.kind == "touchdown" and event.heel_strike:
                 score = self.accumulator.close_cycle(event.leg, keep_last=event.delay_steps)
                 if self.seen[event.leg]:
+                    score = self.rescore(score)
                     total += score.reward
                     step.scores.append((self.name, event.leg, score))
                 self.seen[event.leg] = True
@@ -505,3 +510,25 @@ class PlaneNormal(CycleTerm):
 
         return PlanarAccumulator(measure="u3", k_planar=weight, min_samples=min_samples,
                                  reference_u3=human_kinematic_reference().u3)
+
+
+PV3_EXCESS_SPAN_PERCENT = 5.0
+
+
+class PlaneVarianceExcess(CycleTerm):
+    """A penalty, not a bonus: pv3's positive pay per cycle is a bonus for cycling that a walker can farm, and
+    it changes by only w/100 per point of PV3."""
+
+    def __init__(self, weight: float, config: WalkerConfig, planar_unit: str) -> None:
+        self.free_percent = float(config.pv3_free_percent)
+        super().__init__(weight, config, planar_unit)
+
+    def make_accumulator(self, weight: float, min_samples: int) -> PlanarAccumulator:
+        return PlanarAccumulator(measure="pv3", k_planar=1.0, min_samples=min_samples)
+
+    def rescore(self, score: CycleScore) -> CycleScore:
+        if not math.isfinite(score.pv3):
+            return replace(score, reward=0.0)
+        excess = min(1.0, max(0.0, score.pv3 - self.free_percent) / PV3_EXCESS_SPAN_PERCENT)
+        return replace(score, reward=-self.weight * excess)
+

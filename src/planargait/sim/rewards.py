@@ -94,6 +94,9 @@ TERMS: tuple[RewardTerm, ...] = (
                                         "(stance: the first clock_duty_factor of each leg's cycle), outside "
                                         "clock_slack of a scheduled touchdown or liftoff; needs gait_clock_spm",
                t.ContactSchedule),
+    RewardTerm("pv3_excess", 10.0, "per leg, per complete cycle: -w x min(1, max(0, PV3 - pv3_free_percent) / 5), "
+                                   "PV3 (%) from PCA of the cycle's angles: pv3's measure as a penalty",
+               t.PlaneVarianceExcess),
     RewardTerm("heel_rock", 1.0, "-w per foot and step on its heel alone (contact only in the heel third) once it "
                                  "has touched for longer than loading_s: a stance on the heel, toe up", t.HeelRock),
 )
