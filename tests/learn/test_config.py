@@ -1,4 +1,5 @@
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -66,6 +67,37 @@ def test_bad_files(tmp_path):
         config_from_dict({"learning_rate": 1.0})
 
 
+def test_extends_lays_a_file_over_the_one_it_names(tmp_path):
+    (tmp_path / "recipes").mkdir()
+    (tmp_path / "base.toml").write_text('algo = "ppo"\nsteps = 100\n[reward_weights]\nplanar = 5.0\ntorque = 1.0\n'
+                                        '[env]\ntarget_speed_mps = 1.3\n')
+    child = tmp_path / "recipes" / "child.toml"
+    child.write_text('extends = "../base.toml"\nsteps = 300\n[reward_weights]\ntorque = 0.5\n')
+    grandchild = tmp_path / "recipes" / "grandchild.toml"
+    grandchild.write_text('extends = "child.toml"\n[env]\nknee_free_deg = 65.0\n')
+    config = load_config_file(grandchild)
+    assert (config.algo, config.steps) == ("ppo", 300)
+    assert config.reward_weights == {"planar": 5.0, "torque": 0.5}
+    assert (config.env.target_speed_mps, config.env.knee_free_deg) == (1.3, 65.0)
+    written = tmp_path / "run_config.toml"  # what a run folder keeps: the whole config, no extends
+    written.write_text(config.to_toml())
+    assert "extends" not in written.read_text() and load_config_file(written) == config
+
+
+@pytest.mark.parametrize("files, message", [
+    ({"a.toml": 'extends = "a.toml"\n'}, "makes a loop"),
+    ({"a.toml": 'extends = "b.toml"\n', "b.toml": 'extends = "a.toml"\n'}, "makes a loop"),
+    ({"a.toml": 'extends = "gone.toml"\n'}, r"gone.toml: no such config file; check the path \(named by extends"),
+    ({"a.toml": "extends = 3\n"}, "extends must name a config file"),
+    ({"a.toml": 'extends = "b.toml"\n', "b.toml": "stepz = 3\n"}, "unknown config key"),
+])
+def test_bad_extends(tmp_path, files, message):
+    for name, text in files.items():
+        (tmp_path / name).write_text(text)
+    with pytest.raises(InputError, match=message):
+        load_config_file(tmp_path / "a.toml")
+
+
 def test_help_documents_every_field():
     keys = {row[0] for row in help_table()}
     config = TrainConfig()
@@ -128,3 +160,11 @@ def test_walker_env_and_config_agree_on_every_setting():
         "self", "reward", "reward_weights", "config", "render_mode", "width", "height", "camera_distance", "settings"}
     with pytest.raises(InputError, match="unknown WalkerEnv argument 'min_hold'"):
         WalkerEnv(min_hold=1)
+
+
+SHIPPED_CONFIGS = sorted((Path(__file__).resolve().parents[2] / "configs").glob("*.toml"))
+
+
+@pytest.mark.parametrize("path", SHIPPED_CONFIGS, ids=[p.name for p in SHIPPED_CONFIGS])
+def test_every_shipped_config_loads(path):
+    assert SHIPPED_CONFIGS and load_config_file(path).validate()

@@ -34,6 +34,7 @@ CASES = [
     ("train", "missing", ["train", "--resume", "{d}/nowhere"], "not a run folder"),
     ("train", "empty", ["train", "--set", ""], "is not KEY=VALUE"),
     ("train", "wrong format", ["train", "--config", "{d}/bad.toml"], "not valid TOML"),
+    ("train", "wrong format", ["train", "--config", "{d}/loop.toml"], "makes a loop of config files"),
     ("train", "wrong type", ["train", "--set", "episodes=lots"], "must be a int"),
     ("train", "wrong type", ["train", "--episodes", "lots"], "Invalid value"),
     ("train", "out of range", ["train", "--episodes", "0"], "episodes must be >= 1"),
@@ -85,6 +86,7 @@ def inputs(tmp_path_factory):
     still["contact"][:] = True
     save_trajectory(d / "still.npz", still)
     (d / "bad.toml").write_text("episodes = = 3\n")
+    (d / "loop.toml").write_text('extends = "loop.toml"\n')
     (d / "empty_grid.toml").write_text("[grid]\nseed = []\n")
     (d / "unknown_table.toml").write_text("[grids]\nseed = [0]\n")
     (d / "wrong_type.toml").write_text('[grid]\nseed = ["zero"]\n')

@@ -281,7 +281,34 @@ def read_toml_file(path: str | Path, kind: str = "config", hint: str = "") -> di
 
 
 def load_config_file(path: str | Path, base: TrainConfig | None = None) -> TrainConfig:
-    return config_from_dict(read_toml_file(path), base, source=str(path))
+    """A config file's TrainConfig. A top-level ``extends = "other.toml"`` (relative to the file) starts
+    from that file's settings: its tables merge key by key, and any other value of this file replaces it."""
+    return config_from_dict(read_config_tables(Path(path)), base, source=str(path))
+
+
+def read_config_tables(path: Path, chain: tuple[Path, ...] = ()) -> dict[str, Any]:
+    """The settings of a config file with its ``extends`` chain resolved."""
+    data = read_toml_file(path, hint=f" (named by extends in {chain[-1]})" if chain else "")
+    parent = data.pop("extends", None)
+    if parent is None:
+        return data
+    if not isinstance(parent, str) or not parent:
+        raise InputError(f"{path}: extends must name a config file, got {parent!r}")
+    parent_path = (path.parent / parent).resolve()
+    if parent_path in chain or parent_path == path.resolve():
+        raise InputError(f"{path}: extends {parent!r} makes a loop of config files; remove one of the extends")
+    return merge_tables(read_config_tables(parent_path, chain + (path.resolve(),)), data)
+
+
+def merge_tables(base: dict[str, Any], update: dict[str, Any]) -> dict[str, Any]:
+    """``base`` with ``update`` laid over it: tables merge recursively, other values are replaced."""
+    merged = dict(base)
+    for key, value in update.items():
+        if isinstance(value, dict) and isinstance(merged.get(key), dict):
+            merged[key] = merge_tables(merged[key], value)
+        else:
+            merged[key] = value
+    return merged
 
 
 def apply_overrides(config: TrainConfig, items: list[str]) -> TrainConfig:
