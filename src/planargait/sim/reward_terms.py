@@ -531,4 +531,3 @@ class PlaneVarianceExcess(CycleTerm):
             return replace(score, reward=0.0)
         excess = min(1.0, max(0.0, score.pv3 - self.free_percent) / PV3_EXCESS_SPAN_PERCENT)
         return replace(score, reward=-self.weight * excess)
-
