@@ -1,7 +1,9 @@
 """The RESULTS.md table: per method and learner, mean ± sd across seeds, beside the paper and human values.
 
 Usage: .venv/bin/python scripts/results_table.py [--method=LABEL] RUN [RUN ...] [--method=LABEL RUN ...]
-(each run evaluated: RUN/evaluation/gait.json)
+       .venv/bin/python scripts/results_table.py --sweep=PREFIX
+(each run evaluated: RUN/evaluation/gait.json; --sweep=PREFIX takes every complete record under
+results/records/ named PREFIX-*, one column per sweep condition)
 
 Runs are grouped by method (preset, algo, target speed, weight overrides) from
 their config.toml, or by the --method=LABEL given before them; each group's seeds are
@@ -16,11 +18,14 @@ from collections import defaultdict
 from pathlib import Path
 
 from planargait.evaluate import aggregate
+from planargait.evaluate.records import condition_of, sweep_records
 from planargait.gait.angles import LEG_NAMES as LEGS
 from planargait.gait.report import GaitReport
 from planargait.gait.reference import PAPER_PV, human_kinematic_reference, human_reference_pv
 from planargait.layout import RunLayout
 from planargait.learn.config import load_config_file
+
+RECORDS = Path(__file__).resolve().parent.parent / "results" / "records"
 
 ROWS = [
     ("PV1 / PV2 / PV3 left (%)", lambda g: g.legs["left"].pv),
@@ -74,6 +79,15 @@ def main(args: list[str]) -> None:
     for arg in args:
         if arg.startswith("--method="):
             label = arg.split("=", 1)[1]
+            continue
+        if arg.startswith("--sweep="):
+            prefix = arg.split("=", 1)[1]
+            folders = sweep_records(RECORDS, prefix)
+            if not folders:
+                sys.exit(f"no complete record named {prefix}-* under {RECORDS}; run the sweep with --records")
+            for folder in folders:
+                config = load_config_file(RunLayout(folder).config)
+                groups[condition_of(folder.name, config.preset)].append(GaitReport.load(RunLayout(folder).evaluation.gait))
             continue
         run = RunLayout(Path(arg))
         if not run.evaluation.is_evaluation():

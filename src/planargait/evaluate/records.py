@@ -37,6 +37,19 @@ def record_name(prefix: str, trial_id: str) -> str:
     return re.sub(r"[^A-Za-z0-9.-]+", "-", f"{prefix}-{trial_id}").strip("-")
 
 
+def condition_of(record_name: str, preset: str) -> str:
+    """The sweep condition a record's name carries (record names turn its _ into -), else the preset."""
+    match = re.search(r"-condition-(.+)-seed-\d+$", record_name)
+    return match.group(1).replace("-", "_") if match else preset
+
+
+def sweep_records(records: Path, prefix: str) -> list[Path]:
+    """The complete records of the sweep whose record prefix is ``prefix``, in name order.
+
+    Records still being written (no ``evaluation/gait.json`` yet) are left out."""
+    return sorted(p for p in records.glob(f"{prefix}-*") if is_recorded(p))
+
+
 def is_recorded(target: Path) -> bool:
     record = RunLayout(target)
     return record.evaluation.gait.is_file() and record.config.is_file()
