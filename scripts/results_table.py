@@ -116,9 +116,9 @@ def main(args: list[str]) -> None:
         falls.append(" + ".join(str(c) for c in counts) + f" of {sum(g.episodes for g in groups[column])}")
     print("| episodes that fell (per seed) | " + " | ".join(falls) + " |")
     print()
-    for key in ("proposed", "comparative", "human_hard", "human_soft"):
+    for key, table in (("proposed", 5), ("comparative", 6), ("human_hard", 1), ("human_soft", 1)):
         pv = PAPER_PV[key]
-        print(f"- paper {key}: left {pv['left']}, right {pv['right']}")
+        print(f"- paper {key} (its Table {table}): left {pv['left']}, right {pv['right']}")
     for name in ("walk1", "walk2"):
         print(f"- bundled {name} (whole trial): " + ", ".join(
             f"{leg} {tuple(round(v, 1) for v in values)}" for leg, values in human_reference_pv(name).items()))
