@@ -16,7 +16,7 @@ from planargait.sim import ENV_ID, robot
 from planargait.sim.rewards import PRESETS
 
 
-@pytest.mark.parametrize("kwargs", [{}, {"render_mode": "rgb_array", "width": 64, "height": 48}])
+@pytest.mark.parametrize("kwargs", [{}, {"render_mode": "rgb_array", "width": 64, "height": 48}, {"action_mode": "pd"}])
 def test_check_env_without_warnings(kwargs):
     from gymnasium.utils.env_checker import check_env
 
@@ -141,6 +141,38 @@ def test_out_of_range_actions_are_clipped(make_walker):
     assert info["reward_torque"] == pytest.approx(-0.1 * (1 + 1 + 1 + 0.25 + 1 + 1) / 6)
 
 
+def test_pd_actions_set_joint_targets_and_the_costs_read_the_torque(make_walker):
+    env = make_walker(reward="comparative", action_mode="pd", pd_kp=(50.0, 60.0, 10.0), pd_kd=(1.0, 2.0, 0.5))
+    _, info = env.reset(seed=3)
+    angles, speeds = info["joint_angles"], info["joint_speeds"]
+    action = np.array([1.0, 1.0, 0.5, 0.2, -0.3, -1.0])
+    lower, upper = env.joint_lower_rad, env.joint_upper_rad
+    neutral = np.radians([0.0, -15.0, 0.0] * 2)
+    target = np.clip(neutral + action * (upper - lower) / 2.0, lower, upper)
+    assert target[1] == upper[1] and 0.0 < target[0] < upper[0]  # the knee's target held at its limit
+    kp, kd = np.array([50.0, 60.0, 10.0] * 2), np.array([1.0, 2.0, 0.5] * 2)
+    expected = np.clip(kp * (target - angles) - kd * speeds, -env.torque_limits, env.torque_limits)
+    _, _, _, _, info = env.step(action)
+    np.testing.assert_allclose(info["torques"], expected, rtol=1e-12)
+    assert (np.abs(expected) == env.torque_limits).any() and (np.abs(expected) < env.torque_limits).any()
+    share = expected / env.torque_limits
+    assert info["reward_torque"] == pytest.approx(-0.1 * np.mean(share ** 2))
+
+
+def test_pd_actions_hold_a_pose_without_gravity(make_walker):
+    env = make_walker(action_mode="pd", gravity=0.0, terminate_when_unhealthy=False)
+    env.reset(seed=0)
+    action = np.array([0.3, -0.2, 0.1, 0.1, -0.5, -0.3])
+    lower, upper = env.joint_lower_rad, env.joint_upper_rad
+    target = np.radians([0.0, -15.0, 0.0] * 2) + action * (upper - lower) / 2.0
+    assert ((lower < target) & (target < upper)).all()
+    errors = []
+    for _ in range(240):
+        _, _, _, _, info = env.step(action)
+        errors.append(np.degrees(np.abs(info["joint_angles"] - target)).max())
+    assert errors[0] > 20.0 and max(errors[-30:]) < 3.0
+
+
 def test_step_before_reset_is_an_error(make_walker):
     with pytest.raises(gym.error.ResetNeeded):
         make_walker().step(np.zeros(6))
@@ -156,6 +188,9 @@ def test_step_before_reset_is_an_error(make_walker):
         (dict(joint_ranges={"toe": (0, 1)}), ["joint", "hip", "knee", "ankle"]),
         (dict(rewrd="proposed"), ["WalkerEnv argument", "rewrd", "reward_weights", "joint_ranges"]),
         (dict(render_mode="human"), ["render mode", "rgb_array"]),
+        (dict(action_mode="position"), ["action mode", "torque", "pd"]),
+        (dict(action_mode="pd", pd_kp=(80.0, 80.0)), ["pd_kp", "hip, knee, ankle"]),
+        (dict(action_mode="pd", pd_kd=(4.0, -1.0, 0.5)), ["pd_kd", ">= 0"]),
     ],
 )
 def test_bad_names_list_the_valid_ones(make_walker, kwargs, words):

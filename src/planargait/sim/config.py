@@ -23,6 +23,7 @@ from planargait.gait.events import DEFAULT_MIN_HOLD_STEPS
 from planargait.gait.plane import ANGLE_UNITS
 
 BACKENDS = ("pybullet", "mujoco")
+ACTION_MODES = ("torque", "pd")
 KNEE_LIMIT_DEG = 140.0  # the knee's flexion limit (Table 2), where knee_range reaches its weight
 
 
@@ -45,6 +46,15 @@ class WalkerConfig:
     gravity: float = _f(9.8, "m/s^2")
     power: float = _f(0.40, "torque = power x coef x action")
     power_coefs: tuple = _f((100.0, 100.0, 30.0), "torque coefs of (hip, knee, ankle)")
+    action_mode: str = _f("torque", "torque (the paper: an action is a torque, power x coef x action), or pd: an "
+                                    "action is a joint target, pd_neutral_deg + action x half the joint's range "
+                                    "(held within the range), and the torque kp (target - angle) - kd speed, within "
+                                    "the same limits, once per control step")
+    pd_neutral_deg: tuple = _f((0.0, -15.0, 0.0), "the pd target of a zero action for (hip, knee, ankle), deg (a "
+                                                  "slightly bent knee, as a standing human's)")
+    pd_kp: tuple = _f((80.0, 80.0, 24.0), "pd stiffness of (hip, knee, ankle), N m/rad (the default: the torque "
+                                          "limit at 0.5 rad from the target)")
+    pd_kd: tuple = _f((4.0, 4.0, 0.6), "pd damping of (hip, knee, ankle), N m s/rad")
     reset_noise_scale: float = _f(0.1, "joint angles at reset are U(-scale, scale) rad")
     healthy_z: float = _f(0.8, "the alive test: torso height above this, m")
     healthy_pitch: float = _f(1.0, "the alive test: abs(torso pitch) below this, rad")
@@ -111,6 +121,14 @@ class WalkerConfig:
             raise InputError(f"control_dt must be > 0 and substeps >= 1, got {self.control_dt}, {self.substeps}")
         if len(self.power_coefs) != 3:
             raise InputError(f"power_coefs must give (hip, knee, ankle), got {self.power_coefs!r}")
+        if self.action_mode not in ACTION_MODES:
+            raise unknown_name("action mode", self.action_mode, ACTION_MODES)
+        if len(self.pd_neutral_deg) != 3:
+            raise InputError(f"pd_neutral_deg must give (hip, knee, ankle) in deg, got {self.pd_neutral_deg!r}")
+        for name in ("pd_kp", "pd_kd"):
+            value = getattr(self, name)
+            if len(value) != 3 or not all(math.isfinite(v) and v >= 0 for v in value):
+                raise InputError(f"{name} must give (hip, knee, ankle), each >= 0, got {value!r}")
         if len(self.walk_target) != 2:
             raise InputError(f"walk_target must be (x, y), got {self.walk_target!r}")
         for name in ("target_speed_mps", "max_double_support_s", "gait_clock_spm"):

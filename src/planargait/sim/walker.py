@@ -48,6 +48,10 @@ class WalkerEnv(gym.Env):
     ``Box(-1, 1, (6,), float32)``; torque = ``power`` x power_coef x clip(a, -1, 1).
     Out-of-range actions are clipped (the clipped action also enters the costs);
     a non-finite action raises ``ValueError`` before the simulation is touched.
+    With ``action_mode="pd"`` an action is a joint target instead: ``pd_neutral_deg`` (a
+    standing pose) + a x half the joint's range, held within the range; the torque is
+    ``pd_kp`` (target - angle) - ``pd_kd`` x speed, computed once per control step and held
+    within the same limits; the effort costs then read torque / limit in place of the action.
 
     | Num | Action                    | Joint (MJCF)       | power_coef | Max torque (N m) |
     |-----|---------------------------|--------------------|------------|------------------|
@@ -235,6 +239,11 @@ class WalkerEnv(gym.Env):
         self._joint_inv_half_list = self._joint_inv_half.tolist()
         self.torque_limits = self.power * np.array(self.power_coefs + self.power_coefs)
         self._torque_limit_list = self.torque_limits.tolist()
+        self.action_mode = config.action_mode
+        self._pd_gains = [(kp, kd, math.radians(neutral_deg), 1.0 / inv_half, lower, upper, limit)
+                          for kp, kd, neutral_deg, inv_half, lower, upper, limit in zip(
+                              config.pd_kp * 2, config.pd_kd * 2, config.pd_neutral_deg * 2,
+                              self._joint_inv_half_list, lower, upper, self._torque_limit_list)]
 
         self.reward_names = TERM_NAMES
         self._w = dict(self.reward_config.weights)
@@ -490,7 +499,17 @@ class WalkerEnv(gym.Env):
         if self._physics is None or self._sense is None:
             raise gym.error.ResetNeeded("call reset() before step()")
         actions = [1.0 if x > 1.0 else (-1.0 if x < -1.0 else x) for x in actions]
-        torque_list = [limit * x for limit, x in zip(self._torque_limit_list, actions)]
+        if self.action_mode == "pd":
+            torque_list = []
+            for x, angle, speed, (kp, kd, neutral, half, lower, upper, limit) in zip(
+                    actions, self._sense.q, self._sense.qd, self._pd_gains):
+                target = min(max(neutral + x * half, lower), upper)
+                torque = kp * (target - angle) - kd * speed
+                torque_list.append(limit if torque > limit else (-limit if torque < -limit else torque))
+            # The effort terms read what the motors do: the torque as a share of its limit.
+            actions = [torque / limit for torque, limit in zip(torque_list, self._torque_limit_list)]
+        else:
+            torque_list = [limit * x for limit, x in zip(self._torque_limit_list, actions)]
         self._physics.step(torque_list)
         torques = np.array(torque_list)
 
