@@ -47,11 +47,18 @@ def test_shipped_first_episode_reproduces_its_shipped_row(name, tmp_path):
     with open(result.out / "episodes.csv", newline="") as handle:
         again = next(csv.DictReader(handle))
     assert again["steps"] == shipped["steps"] and again["fell"] == shipped["fell"]
-    for key in ("speed_mps", "duty_factor", "pv3_left", "pv3_right", "heel_strike_ratio_left",
-                "heel_strike_ratio_right", "toe_off_ratio_left", "toe_off_ratio_right"):
+    # The rows were written on another CPU. NumPy's and OpenBLAS's kernels round by the CPU's
+    # instruction set (AVX-512 against AVX2), and a walker is chaotic: on an AVX2 VM (2026-12-17) the
+    # same episodes kept their steps and falls but moved by up to 2.4 % in speed, 0.27 points in PV3
+    # and 0.12 in an event ratio. The tolerances are about twice that spread.
+    tolerances = {"speed_mps": dict(rel=0.05), "duty_factor": dict(abs=0.03), "pv3_left": dict(abs=0.6),
+                  "pv3_right": dict(abs=0.6), "heel_strike_ratio_left": dict(abs=0.25),
+                  "heel_strike_ratio_right": dict(abs=0.25), "toe_off_ratio_left": dict(abs=0.25),
+                  "toe_off_ratio_right": dict(abs=0.25)}
+    for key, tolerance in tolerances.items():
         if shipped[key] in ("", "nan"):
             continue
-        assert float(again[key]) == pytest.approx(float(shipped[key]), rel=1e-3, abs=1e-6), key
+        assert float(again[key]) == pytest.approx(float(shipped[key]), **tolerance), key
 
 
 @pytest.mark.slow
