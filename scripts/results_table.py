@@ -85,9 +85,9 @@ def main(args: list[str]) -> None:
             folders = sweep_records(RECORDS, prefix)
             if not folders:
                 sys.exit(f"no complete record named {prefix}-* under {RECORDS}; run the sweep with --records")
-            for folder in folders:
-                config = load_config_file(RunLayout(folder).config)
-                groups[condition_of(folder.name, config.preset)].append(GaitReport.load(RunLayout(folder).evaluation.gait))
+            for record in map(RunLayout, folders):
+                config = load_config_file(record.config)
+                groups[condition_of(record.path.name, config.preset)].append(GaitReport.load(record.evaluation.gait))
             continue
         run = RunLayout(Path(arg))
         if not run.evaluation.is_evaluation():

@@ -240,7 +240,7 @@ class WalkerEnv(gym.Env):
         self.torque_limits = self.power * np.array(self.power_coefs + self.power_coefs)
         self._torque_limit_list = self.torque_limits.tolist()
         self.action_mode = config.action_mode
-        self._pd_gains = [(kp, kd, math.radians(neutral_deg), 1.0 / inv_half, lower, upper, limit)
+        self._pd_gains = None if self.action_mode != "pd" else [(kp, kd, math.radians(neutral_deg), 1.0 / inv_half, lower, upper, limit)
                           for kp, kd, neutral_deg, inv_half, lower, upper, limit in zip(
                               config.pd_kp * 2, config.pd_kd * 2, config.pd_neutral_deg * 2,
                               self._joint_inv_half_list, lower, upper, self._torque_limit_list)]
@@ -499,7 +499,7 @@ class WalkerEnv(gym.Env):
         if self._physics is None or self._sense is None:
             raise gym.error.ResetNeeded("call reset() before step()")
         actions = [1.0 if x > 1.0 else (-1.0 if x < -1.0 else x) for x in actions]
-        if self.action_mode == "pd":
+        if self._pd_gains is not None:
             torque_list = []
             for x, angle, speed, (kp, kd, neutral, half, lower, upper, limit) in zip(
                     actions, self._sense.q, self._sense.qd, self._pd_gains):
