@@ -141,20 +141,26 @@ def test_out_of_range_actions_are_clipped(make_walker):
     assert info["reward_torque"] == pytest.approx(-0.1 * (1 + 1 + 1 + 0.25 + 1 + 1) / 6)
 
 
-def test_pd_actions_set_joint_targets_and_the_costs_read_the_torque(make_walker):
-    env = make_walker(reward="comparative", action_mode="pd", pd_kp=(50.0, 60.0, 10.0), pd_kd=(1.0, 2.0, 0.5))
+@pytest.mark.parametrize("span_deg", [None, (30.0, 50.0, 20.0)])
+def test_pd_actions_set_joint_targets_and_the_costs_read_the_torque(make_walker, span_deg):
+    env = make_walker(reward="comparative", action_mode="pd", pd_kp=(50.0, 60.0, 10.0), pd_kd=(1.0, 2.0, 0.5),
+                      pd_span_deg=span_deg)
     _, info = env.reset(seed=3)
     angles, speeds = info["joint_angles"], info["joint_speeds"]
     action = np.array([1.0, 1.0, 0.5, 0.2, -0.3, -1.0])
     lower, upper = env.joint_lower_rad, env.joint_upper_rad
     neutral = np.radians([0.0, -15.0, 0.0] * 2)
-    target = np.clip(neutral + action * (upper - lower) / 2.0, lower, upper)
+    span = (upper - lower) / 2.0 if span_deg is None else np.radians(span_deg * 2)
+    target = np.clip(neutral + action * span, lower, upper)
     assert target[1] == upper[1] and 0.0 < target[0] < upper[0]  # the knee's target held at its limit
+    if span_deg is not None:
+        assert target[4] == pytest.approx(np.radians(-15.0 - 0.3 * 50.0), abs=1e-12)
     kp, kd = np.array([50.0, 60.0, 10.0] * 2), np.array([1.0, 2.0, 0.5] * 2)
     expected = np.clip(kp * (target - angles) - kd * speeds, -env.torque_limits, env.torque_limits)
     _, _, _, _, info = env.step(action)
     np.testing.assert_allclose(info["torques"], expected, rtol=1e-12)
-    assert (np.abs(expected) == env.torque_limits).any() and (np.abs(expected) < env.torque_limits).any()
+    if span_deg is None:  # the full span drives some joints into their torque limits
+        assert (np.abs(expected) == env.torque_limits).any() and (np.abs(expected) < env.torque_limits).any()
     share = expected / env.torque_limits
     assert info["reward_torque"] == pytest.approx(-0.1 * np.mean(share ** 2))
 
@@ -191,6 +197,7 @@ def test_step_before_reset_is_an_error(make_walker):
         (dict(action_mode="position"), ["action mode", "torque", "pd"]),
         (dict(action_mode="pd", pd_kp=(80.0, 80.0)), ["pd_kp", "hip, knee, ankle"]),
         (dict(action_mode="pd", pd_kd=(4.0, -1.0, 0.5)), ["pd_kd", ">= 0"]),
+        (dict(action_mode="pd", pd_span_deg=(40.0, 0.0, 30.0)), ["pd_span_deg", "> 0", "none"]),
     ],
 )
 def test_bad_names_list_the_valid_ones(make_walker, kwargs, words):

@@ -47,11 +47,14 @@ class WalkerConfig:
     power: float = _f(0.40, "torque = power x coef x action")
     power_coefs: tuple = _f((100.0, 100.0, 30.0), "torque coefs of (hip, knee, ankle)")
     action_mode: str = _f("torque", "torque (the paper: an action is a torque, power x coef x action), or pd: an "
-                                    "action is a joint target, pd_neutral_deg + action x half the joint's range "
-                                    "(held within the range), and the torque kp (target - angle) - kd speed, within "
+                                    "action is a joint target, pd_neutral_deg + action x pd_span_deg (held within "
+                                    "the joint's range), and the torque kp (target - angle) - kd speed, within "
                                     "the same limits, once per control step")
     pd_neutral_deg: tuple = _f((0.0, -15.0, 0.0), "the pd target of a zero action for (hip, knee, ankle), deg (a "
                                                   "slightly bent knee, as a standing human's)")
+    pd_span_deg: tuple | None = _f(None, "how far an action of +-1 moves the pd target from pd_neutral_deg, for (hip, "
+                                         "knee, ankle), deg (none: half the joint's range). A smaller span bounds "
+                                         "the targets, as a joint's range of motion in walking bounds a human's")
     pd_kp: tuple = _f((80.0, 80.0, 24.0), "pd stiffness of (hip, knee, ankle), N m/rad (the default: the torque "
                                           "limit at 0.5 rad from the target)")
     pd_kd: tuple = _f((4.0, 4.0, 0.6), "pd damping of (hip, knee, ankle), N m s/rad")
@@ -125,6 +128,9 @@ class WalkerConfig:
             raise unknown_name("action mode", self.action_mode, ACTION_MODES)
         if len(self.pd_neutral_deg) != 3:
             raise InputError(f"pd_neutral_deg must give (hip, knee, ankle) in deg, got {self.pd_neutral_deg!r}")
+        if self.pd_span_deg is not None and (
+                len(self.pd_span_deg) != 3 or not all(math.isfinite(v) and v > 0 for v in self.pd_span_deg)):
+            raise InputError(f"pd_span_deg must give (hip, knee, ankle) in deg, each > 0, or none; got {self.pd_span_deg!r}")
         for name in ("pd_kp", "pd_kd"):
             value = getattr(self, name)
             if len(value) != 3 or not all(math.isfinite(v) and v >= 0 for v in value):

@@ -49,9 +49,9 @@ class WalkerEnv(gym.Env):
     Out-of-range actions are clipped (the clipped action also enters the costs);
     a non-finite action raises ``ValueError`` before the simulation is touched.
     With ``action_mode="pd"`` an action is a joint target instead: ``pd_neutral_deg`` (a
-    standing pose) + a x half the joint's range, held within the range; the torque is
-    ``pd_kp`` (target - angle) - ``pd_kd`` x speed, computed once per control step and held
-    within the same limits; the effort costs then read torque / limit in place of the action.
+    standing pose) + a x ``pd_span_deg`` (none: half the joint's range), held within the range;
+    the torque is ``pd_kp`` (target - angle) - ``pd_kd`` x speed, computed once per control step
+    and held within the same limits; the effort costs then read torque / limit in place of the action.
 
     | Num | Action                    | Joint (MJCF)       | power_coef | Max torque (N m) |
     |-----|---------------------------|--------------------|------------|------------------|
@@ -240,10 +240,12 @@ class WalkerEnv(gym.Env):
         self.torque_limits = self.power * np.array(self.power_coefs + self.power_coefs)
         self._torque_limit_list = self.torque_limits.tolist()
         self.action_mode = config.action_mode
-        self._pd_gains = None if self.action_mode != "pd" else [(kp, kd, math.radians(neutral_deg), 1.0 / inv_half, lower, upper, limit)
-                          for kp, kd, neutral_deg, inv_half, lower, upper, limit in zip(
+        span_rad = ([1.0 / inv_half for inv_half in self._joint_inv_half_list] if config.pd_span_deg is None
+                    else [math.radians(span_deg) for span_deg in config.pd_span_deg * 2])
+        self._pd_gains = None if self.action_mode != "pd" else [(kp, kd, math.radians(neutral_deg), span, lower, upper, limit)
+                          for kp, kd, neutral_deg, span, lower, upper, limit in zip(
                               config.pd_kp * 2, config.pd_kd * 2, config.pd_neutral_deg * 2,
-                              self._joint_inv_half_list, lower, upper, self._torque_limit_list)]
+                              span_rad, lower, upper, self._torque_limit_list)]
 
         self.reward_names = TERM_NAMES
         self._w = dict(self.reward_config.weights)
@@ -501,9 +503,9 @@ class WalkerEnv(gym.Env):
         actions = [1.0 if x > 1.0 else (-1.0 if x < -1.0 else x) for x in actions]
         if self._pd_gains is not None:
             torque_list = []
-            for x, angle, speed, (kp, kd, neutral, half, lower, upper, limit) in zip(
+            for x, angle, speed, (kp, kd, neutral, span, lower, upper, limit) in zip(
                     actions, self._sense.q, self._sense.qd, self._pd_gains):
-                target = min(max(neutral + x * half, lower), upper)
+                target = min(max(neutral + x * span, lower), upper)
                 torque = kp * (target - angle) - kd * speed
                 torque_list.append(limit if torque > limit else (-limit if torque < -limit else torque))
             # The effort terms read what the motors do: the torque as a share of its limit.
