@@ -420,7 +420,7 @@ def test_every_term_is_its_registry_class_and_resets_to_a_fresh_state(make_walke
         assert again == first, f"{term.name}: reset does not restore the fresh state"
     paid = {term.name for term in TERMS if any(i[f"reward_{term.name}"] != 0.0 for i in infos)}
     assert {"planar", "pv3", "plane_normal", "step_rhythm", "swing_rhythm", "support", "heel_bonus",
-            "contact_schedule"} <= paid
+            "contact_schedule", "action_rate"} <= paid
 
 
 def _step_input(step_index, events=(), contact=(False, False), points=None, s_max=(1.0, 1.0)):
@@ -708,3 +708,16 @@ def test_pv3_excess_charges_the_pv3_of_each_complete_cycle_past_the_free_share()
     assert pca(cycle(25.0)).pv[2] > 5.0
     strict = PlaneVarianceExcess(10.0, WalkerConfig(pv3_free_percent=0.0), "rad")
     assert closed_cycles(strict, [cycle(0.0), cycle(25.0), cycle(0.0)[:1]])[2][0] == -10.0
+
+
+@pytest.mark.parametrize("action_mode", ["torque", "pd"])
+def test_action_rate_charges_the_change_of_the_policy_action(make_walker, action_mode):
+    env = make_walker(reward="comparative", reward_weights={"action_rate": 2.0}, action_mode=action_mode)
+    first, second = np.array([0.5, -0.2, 1.0, 0.0, 0.3, -1.0]), np.array([0.1, 0.4, 3.0, 0.0, -0.3, -1.0])
+    for _ in range(2):  # a reset forgets the last episode's action
+        env.reset(seed=1)
+        _, _, _, _, info = env.step(first)
+        assert info["reward_action_rate"] == 0.0
+        _, _, _, _, info = env.step(second)
+        moved = np.clip(second, -1.0, 1.0) - first  # the clipped action, not the pd torque
+        assert info["reward_action_rate"] == pytest.approx(-2.0 * np.mean((moved / 2.0) ** 2), rel=1e-12)

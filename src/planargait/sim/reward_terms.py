@@ -40,6 +40,7 @@ class StepInput:
     points: np.ndarray  # (2, 5, 3): hip, knee, ankle, heel, toe per leg, world m
     contact_s_max: Sequence[float]  # per leg, the toe-most contact along the foot, 0 heel .. 1 toe (NaN: none)
     clock_phase: float = math.nan  # the gait clock's phase of the left leg, 0..1 (NaN: no clock)
+    policy_actions: Sequence[float] = ()  # the policy's action clipped to [-1, 1] (in pd mode: the targets)
     scores: list[tuple[str, int, Any]] = field(default_factory=list)  # cycle terms add (name, leg, CycleScore)
 
 
@@ -382,6 +383,26 @@ class HeelRock(TermCompute):
             on_heel_alone = step.contact[leg] and step.contact_s_max[leg] <= HEEL_MAX_S
             rocking += int(on_heel_alone and contact_steps[leg] > self.free_steps)
         return -self.weight * rocking
+
+
+class ActionRate(TermCompute):
+    """How far the policy's action moved in one control step: a bang-bang policy swings its targets
+    from end to end within a step or two, where a human's joints move smoothly (legged_gym's
+    action_rate term)."""
+
+    def __init__(self, weight: float, config: WalkerConfig, planar_unit: str) -> None:
+        super().__init__(weight, config, planar_unit)
+        self.reset()
+
+    def reset(self) -> None:
+        self.previous = None
+
+    def __call__(self, step: StepInput) -> float:
+        previous, self.previous = self.previous, step.policy_actions
+        if previous is None:
+            return 0.0
+        change = sum((x - y) * (x - y) for x, y in zip(step.policy_actions, previous))
+        return -self.weight * change / (4.0 * len(previous))
 
 
 class Cadence(TermCompute):

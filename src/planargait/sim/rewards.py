@@ -99,6 +99,8 @@ TERMS: tuple[RewardTerm, ...] = (
                t.PlaneVarianceExcess),
     RewardTerm("heel_rock", 1.0, "-w per foot and step on its heel alone (contact only in the heel third) once it "
                                  "has touched for longer than loading_s: a stance on the heel, toe up", t.HeelRock),
+    RewardTerm("action_rate", 1.0, "-w x mean over joints of ((a_t - a_{t-1}) / 2)^2, a the clipped policy action "
+                                   "(in pd mode the targets'); 0 on an episode's first step", t.ActionRate),
 )
 TERM_NAMES = tuple(term.name for term in TERMS)
 DEFAULT_WEIGHTS = {term.name: term.default_weight for term in TERMS}

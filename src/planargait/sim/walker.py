@@ -500,7 +500,7 @@ class WalkerEnv(gym.Env):
             raise ValueError(f"action must be finite, got {actions}; the simulation was not stepped")
         if self._physics is None or self._sense is None:
             raise gym.error.ResetNeeded("call reset() before step()")
-        actions = [1.0 if x > 1.0 else (-1.0 if x < -1.0 else x) for x in actions]
+        actions = policy_actions = [1.0 if x > 1.0 else (-1.0 if x < -1.0 else x) for x in actions]
         if self._pd_gains is not None:
             torque_list = []
             for x, angle, speed, (kp, kd, neutral, span, lower, upper, limit) in zip(
@@ -541,7 +541,7 @@ class WalkerEnv(gym.Env):
                                                        self.clock_coupling)
             obs[-2:] = math.sin(2.0 * math.pi * self._clock_phase), math.cos(2.0 * math.pi * self._clock_phase)
         step = StepInput(self._step_index, actions, sense.qd, sense.elevation, pitch, healthy, advance_m, n_joint,
-                         sense.contact, events, sense.points, sense.s_max, self._clock_phase)
+                         sense.contact, events, sense.points, sense.s_max, self._clock_phase, policy_actions)
         for key, term, scale in zip(self._term_keys, self._terms, self._term_scales):
             terms[key] = term(step) * scale
 
