@@ -1,6 +1,7 @@
 """One column per record: training milestones, the gait, the kinematics and the targets it misses.
 
 Usage: .venv/bin/python scripts/records_table.py [--lengths-at M,...] [--terms NAME,...] "LABEL=RECORD[,RECORD]" ...
+       .venv/bin/python scripts/records_table.py --waveforms left "LABEL=RECORD" ...
 (RECORD: a folder under results/records/ or a path, evaluated: RECORD/evaluation/gait.json; or
 human:walk1, a bundled human trial, analysed here with the same measures; several records in one
 column, e.g. the seeds of a recipe, give each cell their values in order, separated by " ; ")
@@ -13,6 +14,11 @@ walk's for a record older than the kinematic measures). Prints Markdown.
 --lengths-at 0.5,1,2 adds the training episode length near those millions of env steps (the mean of
 the metrics rows within 2 % of the run), --terms support,foot_slide the mean per training episode of
 those reward terms over the last tenth of the run.
+
+--waveforms left prints, in place of the measures, that leg's cycle-mean thigh and foot elevation and
+knee flexion (heel strike to heel strike, every 10 % of the cycle) of each record, under the human
+reference that the waveform RMS and r are measured against (the mean of every cycle of both legs of
+the bundled trials).
 """
 
 from __future__ import annotations
@@ -126,6 +132,7 @@ def main(args: list[str]) -> None:
     args = list(args)
     lengths_at = _option(args, "--lengths-at")
     terms = _option(args, "--terms")
+    waveform_leg = _option(args, "--waveforms")
     try:
         lengths_at_steps = [float(v) * 1e6 for v in lengths_at]
     except ValueError:
@@ -140,6 +147,9 @@ def main(args: list[str]) -> None:
         columns.append((label, [_load(name) for name in names.split(",")]))
     if not columns:
         raise InputError("no LABEL=RECORD given; give at least one, e.g. \"clock4 s0=ppo-humanlike-clock4-fast-s0\"")
+    if waveform_leg:
+        _print_waveforms(waveform_leg[0], columns)
+        return
 
     def row(label: str, cell: Callable[[GaitReport, dict | None], str], target: str = "") -> None:
         print(f"| {label} | " + " | ".join(SEEDS.join(cell(g, m) for g, m in members) for _, members in columns)
@@ -165,6 +175,29 @@ def main(args: list[str]) -> None:
         return (", ".join(names) if names else "**none**") + ("" if measured else " (kinematics not measured)")
 
     row("targets unmet (issue 6, a walk, issue 15)", unmet)
+
+
+WAVEFORM_POINTS = range(0, 101, 10)
+
+
+def _print_waveforms(leg: str, columns: list[tuple[str, list[tuple[GaitReport, dict | None]]]]) -> None:
+    from planargait.gait.reference import human_kinematic_reference
+
+    if leg not in LEGS:
+        raise InputError(f"--waveforms {leg}: give a leg, left or right")
+    human = human_kinematic_reference().mean_deg
+    series = {"human": (human[:, 0], human[:, 2], human[:, 0] - human[:, 1])}
+    for label, members in columns:
+        if len(members) != 1 or not members[0][0].legs[leg].waveform_deg:
+            raise InputError(f"{label}: --waveforms needs one record with kinematic measures per column")
+        waveform = {key: np.asarray(values) for key, values in members[0][0].legs[leg].waveform_deg.items()}
+        series[label] = (waveform["thigh"], waveform["foot"], waveform["thigh"] - waveform["shank"])
+    print("| % of cycle | " + " | ".join(str(point) for point in WAVEFORM_POINTS) + " |")
+    print("| --- |" + " --- |" * len(WAVEFORM_POINTS))
+    for index, quantity in enumerate(("thigh", "foot", "knee flexion")):
+        for label, values in series.items():
+            cells = " | ".join(_num(float(values[index][point]), 0) for point in WAVEFORM_POINTS)
+            print(f"| {quantity}, {label} (deg) | {cells} |")
 
 
 def _load(name: str) -> tuple[GaitReport, dict | None]:

@@ -14,6 +14,7 @@ SCRIPTS = Path(__file__).resolve().parents[2] / "scripts"
     ("pipeline_curves.py", ["--out", "{tmp}/curves", "label=no-such-record-test"], "no record no-such-record-test"),
     ("records_table.py", ["label=no-such-record-test"], "no evaluation/gait.json"),
     ("records_table.py", ["no-label"], "is not LABEL=RECORD"),
+    ("records_table.py", ["--waveforms", "middle", "label=ppo-humanlike-pd3-fast-s1"], "give a leg, left or right"),
     ("reinforce_tables.py", ["walkers", "label=no-such-record-test"], "give LABEL=RECORD"),
     ("rebuild_results.py", ["{missing}"], "no such file"),
 ])
