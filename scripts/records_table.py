@@ -17,8 +17,8 @@ those reward terms over the last tenth of the run.
 
 --waveforms left prints, in place of the measures, that leg's cycle-mean thigh and foot elevation and
 knee flexion (heel strike to heel strike, every 10 % of the cycle) of each record, under the human
-reference that the waveform RMS and r are measured against (the mean of every cycle of both legs of
-the bundled trials).
+reference that the waveform RMS and r are measured against (the mean of every complete heel-strike
+cycle in the bundled trials: planargait.gait.reference.human_kinematic_reference).
 """
 
 from __future__ import annotations
