@@ -135,6 +135,30 @@ def test_a_gated_ramp_waits_for_long_episodes(tmp_path, flicker_calls):
         apply_overrides(TrainConfig(algo="ppo"), ["ramp_after_episode_length=500"]).validate()
 
 
+def test_gamma_until_gate_discounts_the_rollouts_before_the_gate_opens(tmp_path, monkeypatch):
+    from stable_baselines3.common.buffers import RolloutBuffer
+
+    used = []
+    compute = RolloutBuffer.compute_returns_and_advantage
+
+    def recording(self, *args, **kwargs):
+        used.append(self.gamma)
+        return compute(self, *args, **kwargs)
+
+    monkeypatch.setattr(RolloutBuffer, "compute_returns_and_advantage", recording)
+    base = apply_overrides(TrainConfig(algo="ppo", steps=3072, envs=4, log_every_steps=512),
+                           [*TINY_SB3, "ramp_support_flicker=true", "ramp_steps=256", "ppo.gamma=0.99",
+                            "ramp_after_episode_length=10000", "ppo.gamma_until_gate=0.9"])
+    train(base, out=tmp_path / "shut")
+    assert used and set(used) == {0.9}
+    used.clear()
+    opened = train(apply_overrides(base, ["ramp_after_episode_length=1"]), out=tmp_path / "opened")
+    assert int(_rows(opened.run)[-1]["ramp_start_step"]) > 0
+    assert used[0] == 0.9 and used[-1] == 0.99 and used == sorted(used)  # shut, then open for good
+    with pytest.raises(InputError, match="gamma_until_gate must be in"):
+        apply_overrides(TrainConfig(algo="ppo"), ["ppo.gamma_until_gate=0.995"]).validate()
+
+
 @pytest.mark.parametrize("algo", ["ppo", "sac"])
 def test_sb3_smoke(tmp_path, algo):
     config = apply_overrides(TrainConfig(algo=algo, steps=256, envs=2, log_every_steps=64), TINY_SB3)

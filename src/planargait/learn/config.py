@@ -111,6 +111,8 @@ class PPOConfig:
     batch_size: int = _f(128, "minibatch size (Zoo: 128)")
     n_epochs: int = _f(20, "epochs per update (Zoo: 20)")
     gamma: float = _f(0.99, "discount (Zoo: 0.99)")
+    gamma_until_gate: float | None = _f(None, "the discount while ramp_after_episode_length's gate is shut, gamma "
+                                              "after it opens (none: gamma throughout; not in the Zoo)")
     gae_lambda: float = _f(0.92, "GAE lambda (Zoo: 0.92)")
     clip_range: float = _f(0.4, "initial clip range, decayed linearly to 0 (Zoo: lin_0.4)")
     ent_coef: float = _f(0.0, "entropy coefficient (Zoo: 0.0)")
@@ -215,6 +217,11 @@ class TrainConfig:
                               ("log_every_steps", 1), ("torch_threads", 1), ("update_threads", 0)):
             if getattr(self, name) < minimum:
                 raise InputError(f"{name} must be >= {minimum}, got {getattr(self, name)}")
+        if self.ppo.gamma_until_gate is not None and not (
+                0.0 < self.ppo.gamma_until_gate < 1.0 and self.algo == "ppo" and self.ramp_after_episode_length):
+            raise InputError("ppo.gamma_until_gate must be in (0, 1), with algo ppo and a gate "
+                             f"(ramp_after_episode_length > 0), got {self.ppo.gamma_until_gate}, algo = {self.algo}, "
+                             f"ramp_after_episode_length = {self.ramp_after_episode_length}")
         if self.ppo.mirror_policy and self.ppo.use_sde:
             raise InputError("ppo.mirror_policy needs Gaussian noise per action: also --set ppo.use_sde=false")
         if self.init_from and self.algo == "reinforce":

@@ -172,6 +172,11 @@ class _RunCallback(BaseCallback):
             lengths = self.recent_lengths
             if len(lengths) == lengths.maxlen and np.mean(lengths) >= config.ramp_after_episode_length:
                 counters[RAMP_START] = int(self.num_timesteps)
+        if config.ppo.gamma_until_gate is not None:
+            # Read by the rollout buffer's returns and advantages, once per rollout.
+            gate_open = counters[RAMP_START] >= 0
+            self.model.gamma = self.model.rollout_buffer.gamma = (
+                config.ppo.gamma if gate_open else config.ppo.gamma_until_gate)
         scale = ramp_scale(self.num_timesteps, config.ramp_steps, counters.get(RAMP_START, 0))
         if config.ramp_terms:
             self.training_env.env_method("set_term_scales", dict.fromkeys(config.ramp_terms, scale))
