@@ -181,17 +181,18 @@ WAVEFORM_POINTS = range(0, 101, 10)
 
 
 def _print_waveforms(leg: str, columns: list[tuple[str, list[tuple[GaitReport, dict | None]]]]) -> None:
+    from planargait.gait.kinematics import knee_flexion_deg
     from planargait.gait.reference import human_kinematic_reference
 
     if leg not in LEGS:
         raise InputError(f"--waveforms {leg}: give a leg, left or right")
-    human = human_kinematic_reference().mean_deg
-    series = {"human": (human[:, 0], human[:, 2], human[:, 0] - human[:, 1])}
+    elevations = {"human": human_kinematic_reference().mean_deg}  # (101, 3): thigh, shank, foot
     for label, members in columns:
         if len(members) != 1 or not members[0][0].legs[leg].waveform_deg:
             raise InputError(f"{label}: --waveforms needs one record with kinematic measures per column")
-        waveform = {key: np.asarray(values) for key, values in members[0][0].legs[leg].waveform_deg.items()}
-        series[label] = (waveform["thigh"], waveform["foot"], waveform["thigh"] - waveform["shank"])
+        waveform = members[0][0].legs[leg].waveform_deg
+        elevations[label] = np.column_stack([waveform[segment] for segment in ("thigh", "shank", "foot")])
+    series = {label: (e[:, 0], e[:, 2], knee_flexion_deg(e)) for label, e in elevations.items()}
     print("| % of cycle | " + " | ".join(str(point) for point in WAVEFORM_POINTS) + " |")
     print("| --- |" + " --- |" * len(WAVEFORM_POINTS))
     for index, quantity in enumerate(("thigh", "foot", "knee flexion")):
