@@ -180,6 +180,10 @@ class TrainConfig:
                                            f"{RAMP_GATE_EPISODES} finished training episodes first reaches this many "
                                            "control steps (a walk was found), then rises over ramp_steps from there; "
                                            "0: it starts at the first step")
+    assist_steps: int = _f(0, "ppo/sac: env steps over which env.assist_pitch_gains' torque on the torso falls "
+                              "linearly from full to none (0: no assistance). It is full until the ramp starts (at "
+                              "ramp_after_episode_length's gate, if any), then falls: the walker learns to step "
+                              "while held up (Yu, Turk & Liu 2018), then to balance as the shaping comes in")
     env: WalkerConfig = field(default_factory=WalkerConfig, metadata={
         "help": "walker settings (planargait.sim.config.WalkerConfig)"})
     reinforce: ReinforceConfig = field(default_factory=ReinforceConfig, metadata={"help": "REINFORCE settings"})
@@ -213,6 +217,11 @@ class TrainConfig:
                 self.ramp_terms or self.ramp_support_flicker)):
             raise InputError("ramp_after_episode_length must be >= 0 and gates a ramp: give ramp_terms or "
                              f"ramp_support_flicker as well, got {self.ramp_after_episode_length}")
+        if bool(self.assist_steps) != any(self.env.assist_pitch_gains) or self.assist_steps < 0 or (
+                self.assist_steps and self.algo == "reinforce"):
+            raise InputError("assist_steps > 0 and env.assist_pitch_gains (kp, kd) go together, with algo ppo or sac, "
+                             f"got assist_steps = {self.assist_steps}, env.assist_pitch_gains = "
+                             f"{tuple(self.env.assist_pitch_gains)}, algo = {self.algo}")
         for name, minimum in (("episodes", 1), ("steps", 1), ("envs", 1), ("keep_checkpoints", 1),
                               ("log_every_steps", 1), ("torch_threads", 1), ("update_threads", 0)):
             if getattr(self, name) < minimum:

@@ -165,13 +165,16 @@ class _RunCallback(BaseCallback):
 
     def _on_rollout_start(self) -> None:
         config = self.learner.config
-        if not (config.ramp_terms or config.ramp_support_flicker):
-            return
         counters = self.learner.counters
         if config.ramp_after_episode_length and counters[RAMP_START] < 0:
             lengths = self.recent_lengths
             if len(lengths) == lengths.maxlen and np.mean(lengths) >= config.ramp_after_episode_length:
                 counters[RAMP_START] = int(self.num_timesteps)
+        if config.assist_steps:
+            release = ramp_scale(self.num_timesteps, config.assist_steps, counters.get(RAMP_START, 0))
+            self.training_env.env_method("set_assist_scale", 1.0 - release)
+        if not (config.ramp_terms or config.ramp_support_flicker):
+            return
         if config.ppo.gamma_until_gate is not None:
             # Read by the rollout buffer's returns and advantages, once per rollout.
             gate_open = counters[RAMP_START] >= 0

@@ -65,6 +65,10 @@ class WalkerConfig:
     reward_floor: float | None = _f(None, "none, or the least reward of a step: the sum of the terms held at or "
                                           "above it (legged_gym's only_positive_rewards at 0), so that a walker whose "
                                           "penalties outweigh its pay cannot gain by falling; info keeps each term")
+    assist_pitch_gains: tuple = _f((0.0, 0.0), "a training aid (Yu, Turk & Liu 2018): (kp N m/rad, kd N m s/rad) of "
+                                                "a torque on the torso from the world, -scale (kp pitch + kd pitch "
+                                                "rate), that holds it upright while a trainer sets the scale "
+                                                "(TrainConfig.assist_steps; 0 otherwise, so evaluation has none)")
     walk_target: tuple = _f((1000.0, 0.0), "(x, y) of the walk target, m")
     target_speed_mps: float | None = _f(None, "none (the paper: progress pays for any speed), or a walking speed: "
                                               "progress pays up to it and loses as much above it")
@@ -140,6 +144,8 @@ class WalkerConfig:
             value = getattr(self, name)
             if len(value) != 3 or not all(math.isfinite(v) and v >= 0 for v in value):
                 raise InputError(f"{name} must give (hip, knee, ankle), each >= 0, got {value!r}")
+        if len(self.assist_pitch_gains) != 2 or not all(math.isfinite(v) and v >= 0 for v in self.assist_pitch_gains):
+            raise InputError(f"assist_pitch_gains must give (kp, kd), each >= 0, got {self.assist_pitch_gains!r}")
         if len(self.walk_target) != 2:
             raise InputError(f"walk_target must be (x, y), got {self.walk_target!r}")
         for name in ("target_speed_mps", "max_double_support_s", "gait_clock_spm"):

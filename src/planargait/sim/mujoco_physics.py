@@ -98,10 +98,13 @@ class MujocoPhysics:
         data.qvel[self._dof] = qvel
         self._mujoco.mj_forward(self.model, data)
 
-    def step(self, torques: list[float]) -> None:
-        """One control step: the joint torques (N m, leg order) held for ``substeps`` physics steps."""
+    def step(self, torques: list[float], pitch_torque: float | None = None) -> None:
+        """One control step: the joint torques (N m, leg order) and, if given, a torque on the torso's pitch
+        hinge from the world (N m: ``assist_pitch_gains``), held for ``substeps`` physics steps."""
         data = self.data
         data.qfrc_applied[self._dof[3:]] = torques
+        if pitch_torque is not None:
+            data.qfrc_applied[self._dof[2]] = pitch_torque
         for _ in range(self.substeps):
             self._mujoco.mj_step(self.model, data)
         self._mujoco.mj_forward(self.model, data)

@@ -23,6 +23,7 @@ if TYPE_CHECKING:
     from planargait.sim.config import WalkerConfig
 
 STATE_JOINTS = list(robot.ROOT_JOINTS + robot.JOINT_LINKS)
+ASSISTED_JOINTS = [*robot.JOINT_LINKS, robot.ROOT_JOINTS[2]]
 # Torso, then per leg (left, right) the hip, knee and ankle frames.
 FRAME_LINKS = [robot.TORSO_LINK, 10, 12, 14, 4, 6, 8]
 
@@ -116,9 +117,13 @@ class PybulletPhysics:
         )
         c.performCollisionDetection()
 
-    def step(self, torques: list[float]) -> None:
-        """One control step (``substeps`` physics steps) with the joint torques (N m, leg order)."""
-        self._set_motors(self.body, robot.JOINT_LINKS, self._torque_mode, forces=torques)
+    def step(self, torques: list[float], pitch_torque: float | None = None) -> None:
+        """One control step (``substeps`` physics steps) with the joint torques (N m, leg order) and, if
+        given, a torque on the torso's pitch hinge from the world (N m: ``assist_pitch_gains``)."""
+        if pitch_torque is None:
+            self._set_motors(self.body, robot.JOINT_LINKS, self._torque_mode, forces=torques)
+        else:
+            self._set_motors(self.body, ASSISTED_JOINTS, self._torque_mode, forces=[*torques, pitch_torque])
         self._step_simulation()
 
     def read(self, forward_kinematics: bool) -> Sensing:

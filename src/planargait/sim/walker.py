@@ -205,6 +205,9 @@ class WalkerEnv(gym.Env):
         self.healthy_pitch = float(config.healthy_pitch)
         self.terminate_when_unhealthy = bool(config.terminate_when_unhealthy)
         self._reward_floor = None if config.reward_floor is None else float(config.reward_floor)
+        self._assist_gains = (None if not any(config.assist_pitch_gains)
+                              else tuple(float(v) for v in config.assist_pitch_gains))
+        self._assist_scale = 0.0
         self.walk_target = tuple(float(v) for v in config.walk_target)
         self.joint_limit_threshold = float(config.joint_limit_threshold)
         self.observation_clip = float(config.observation_clip)
@@ -431,6 +434,14 @@ class WalkerEnv(gym.Env):
             if isinstance(term, Support):
                 term.flicker_steps = int(steps)
 
+    def set_assist_scale(self, scale: float) -> None:
+        """How much of ``assist_pitch_gains``' torque holds the torso up from the next step on, 0..1
+        (``TrainConfig.assist_steps``); an env that is never told has none."""
+        scale = float(scale)
+        if not 0.0 <= scale <= 1.0:
+            raise InputError(f"the assistance scale must lie in [0, 1], got {scale}")
+        self._assist_scale = scale
+
     # ---------------------------------------------------------------- gym API
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -513,7 +524,12 @@ class WalkerEnv(gym.Env):
             actions = [torque / limit for torque, limit in zip(torque_list, self._torque_limit_list)]
         else:
             torque_list = [limit * x for limit, x in zip(self._torque_limit_list, actions)]
-        self._physics.step(torque_list)
+        if self._assist_gains is None:
+            self._physics.step(torque_list)
+        else:
+            kp, kd = self._assist_gains
+            scale = self._assist_scale
+            self._physics.step(torque_list, -scale * (kp * self._sense.qpos[2] + kd * self._sense.qvel[2]))
         torques = np.array(torque_list)
 
         if self.clock_cycles_per_step is not None:
