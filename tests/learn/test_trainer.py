@@ -135,6 +135,28 @@ def test_a_gated_ramp_waits_for_long_episodes(tmp_path, flicker_calls):
         apply_overrides(TrainConfig(algo="ppo"), ["ramp_after_episode_length=500"]).validate()
 
 
+def test_assistance_is_full_until_the_gate_then_falls_to_none(tmp_path, monkeypatch):
+    from planargait.sim.walker import WalkerEnv
+
+    seen = []
+    original = WalkerEnv.set_assist_scale
+    monkeypatch.setattr(WalkerEnv, "set_assist_scale", lambda env, scale: (seen.append(scale), original(env, scale)))
+    base = apply_overrides(TrainConfig(algo="ppo", steps=3072, envs=4, log_every_steps=512),
+                           [*TINY_SB3, "ramp_support_flicker=true", "ramp_steps=256", "assist_steps=512",
+                            "env.assist_pitch_gains=[150.0, 3.0]"])
+    # Without a gate the aid falls from the first step: over the 512 steps of 3072.
+    train(base, out=tmp_path / "ungated")
+    assert seen[0] == 1.0 and seen[-1] == 0.0 and seen == sorted(seen, reverse=True)
+    assert any(0.0 < scale < 1.0 for scale in seen)
+    seen.clear()
+    train(apply_overrides(base, ["ramp_after_episode_length=10000"]), out=tmp_path / "shut")
+    assert seen and set(seen) == {1.0}  # full while the gate is shut
+    for bad in (["assist_steps=1000"], ["env.assist_pitch_gains=[150.0, 3.0]"],
+                ["assist_steps=1000", "env.assist_pitch_gains=[150.0, 3.0]", "algo=reinforce"]):
+        with pytest.raises(InputError, match="assist_steps > 0 and env.assist_pitch_gains"):
+            apply_overrides(TrainConfig(algo="ppo"), bad).validate()
+
+
 def test_gamma_until_gate_discounts_the_rollouts_before_the_gate_opens(tmp_path, monkeypatch):
     from stable_baselines3.common.buffers import RolloutBuffer
 

@@ -343,3 +343,30 @@ def test_check_env_with_a_gait_clock():
             check_env(env, skip_render_check=True)
     finally:
         env.close()
+
+
+@pytest.mark.parametrize("backend", ["pybullet", "mujoco"])
+def test_the_assistance_holds_the_torso_up_only_at_the_scale_a_trainer_sets(make_walker, backend):
+    from planargait.sim.config import WalkerConfig
+
+    def stand(env, steps=300):
+        env.reset(seed=0)
+        pitches = []
+        for _ in range(steps):
+            _, _, terminated, _, info = env.step(np.zeros(6))
+            pitches.append(info["qpos"][2])
+            if terminated:
+                break
+        return np.array(pitches)
+
+    plain = stand(make_walker(backend=backend, action_mode="pd"))
+    aided = make_walker(backend=backend, action_mode="pd", assist_pitch_gains=(150.0, 3.0))
+    np.testing.assert_array_equal(stand(aided), plain)  # never told: no aid, as in evaluation
+    aided.set_assist_scale(1.0)
+    held = stand(aided)
+    assert len(plain) < 300 and abs(plain[-1]) > 0.5  # a zero action falls
+    assert len(held) == 300 and np.abs(held).max() < 0.25
+    with pytest.raises(InputError, match="assistance scale must lie in"):
+        aided.set_assist_scale(1.5)
+    with pytest.raises(InputError, match="assist_pitch_gains must give"):
+        WalkerConfig(assist_pitch_gains=(150.0, -1.0))
