@@ -151,8 +151,16 @@ def test_assistance_is_full_until_the_gate_then_falls_to_none(tmp_path, monkeypa
     seen.clear()
     train(apply_overrides(base, ["ramp_after_episode_length=10000"]), out=tmp_path / "shut")
     assert seen and set(seen) == {1.0}  # full while the gate is shut
+    seen.clear()
+    # Before the gate: the aid falls from the first step, and the gate counts only episodes without it.
+    early = train(apply_overrides(base, ["ramp_after_episode_length=1", "assist_before_gate=true", "steps=6144",
+                                         "assist_steps=1024"]), out=tmp_path / "before")
+    assert seen[0] == 1.0 and seen[-1] == 0.0 and seen == sorted(seen, reverse=True)
+    start = int(_rows(early.run)[-1]["ramp_start_step"])
+    assert start >= 1024 + 100 * 10  # 100 unaided episodes of more than 10 steps after the aid is gone
     for bad in (["assist_steps=1000"], ["env.assist_pitch_gains=[150.0, 3.0]"],
-                ["assist_steps=1000", "env.assist_pitch_gains=[150.0, 3.0]", "algo=reinforce"]):
+                ["assist_steps=1000", "env.assist_pitch_gains=[150.0, 3.0]", "algo=reinforce"],
+                ["assist_before_gate=true"]):
         with pytest.raises(InputError, match="assist_steps > 0 and env.assist_pitch_gains"):
             apply_overrides(TrainConfig(algo="ppo"), bad).validate()
 

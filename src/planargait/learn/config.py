@@ -184,6 +184,9 @@ class TrainConfig:
                               "linearly from full to none (0: no assistance). It is full until the ramp starts (at "
                               "ramp_after_episode_length's gate, if any), then falls: the walker learns to step "
                               "while held up (Yu, Turk & Liu 2018), then to balance as the shaping comes in")
+    assist_before_gate: bool = _f(False, "ppo/sac: the aid falls from the first step instead, and "
+                                         "ramp_after_episode_length's gate waits until it is gone, so that the "
+                                         "shaping starts on a walk found without it")
     env: WalkerConfig = field(default_factory=WalkerConfig, metadata={
         "help": "walker settings (planargait.sim.config.WalkerConfig)"})
     reinforce: ReinforceConfig = field(default_factory=ReinforceConfig, metadata={"help": "REINFORCE settings"})
@@ -218,8 +221,9 @@ class TrainConfig:
             raise InputError("ramp_after_episode_length must be >= 0 and gates a ramp: give ramp_terms or "
                              f"ramp_support_flicker as well, got {self.ramp_after_episode_length}")
         if bool(self.assist_steps) != any(self.env.assist_pitch_gains) or self.assist_steps < 0 or (
-                self.assist_steps and self.algo == "reinforce"):
-            raise InputError("assist_steps > 0 and env.assist_pitch_gains (kp, kd) go together, with algo ppo or sac, "
+                self.assist_steps and self.algo == "reinforce") or (self.assist_before_gate and not self.assist_steps):
+            raise InputError("assist_steps > 0 and env.assist_pitch_gains (kp, kd) go together (and assist_before_gate "
+                             "needs them), with algo ppo or sac, "
                              f"got assist_steps = {self.assist_steps}, env.assist_pitch_gains = "
                              f"{tuple(self.env.assist_pitch_gains)}, algo = {self.algo}")
         for name, minimum in (("episodes", 1), ("steps", 1), ("envs", 1), ("keep_checkpoints", 1),

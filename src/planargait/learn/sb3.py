@@ -166,12 +166,13 @@ class _RunCallback(BaseCallback):
     def _on_rollout_start(self) -> None:
         config = self.learner.config
         counters = self.learner.counters
-        if config.ramp_after_episode_length and counters[RAMP_START] < 0:
+        if config.ramp_after_episode_length and counters[RAMP_START] < 0 and self._aid_gone():
             lengths = self.recent_lengths
             if len(lengths) == lengths.maxlen and np.mean(lengths) >= config.ramp_after_episode_length:
                 counters[RAMP_START] = int(self.num_timesteps)
         if config.assist_steps:
-            release = ramp_scale(self.num_timesteps, config.assist_steps, counters.get(RAMP_START, 0))
+            release_start = 0 if config.assist_before_gate else counters.get(RAMP_START, 0)
+            release = ramp_scale(self.num_timesteps, config.assist_steps, release_start)
             self.training_env.env_method("set_assist_scale", 1.0 - release)
         if not (config.ramp_terms or config.ramp_support_flicker):
             return
@@ -186,6 +187,10 @@ class _RunCallback(BaseCallback):
         if config.ramp_support_flicker:
             steps = 1 + round((config.env.support_flicker_steps - 1) * scale)
             self.training_env.env_method("set_support_flicker_steps", steps)
+
+    def _aid_gone(self) -> bool:
+        config = self.learner.config
+        return not config.assist_before_gate or self.num_timesteps >= config.assist_steps
 
     def _on_rollout_end(self) -> None:
         self.learner.counters["updates"] += 1
@@ -207,7 +212,8 @@ class _RunCallback(BaseCallback):
                 record = {"return": info["episode"]["r"], "episode_length": info["episode"]["l"]}
                 record.update({f"reward_{t}": v for t, v in zip(TERM_NAMES, self.term_sums[i])})
                 self.finished.append(record)
-                self.recent_lengths.append(info["episode"]["l"])
+                if self._aid_gone():  # the gate reads only episodes walked without the aid
+                    self.recent_lengths.append(info["episode"]["l"])
                 self.term_sums[i] = 0.0
                 self.learner.counters["episodes"] += 1
         self.learner.counters["env_steps"] = int(self.num_timesteps)
