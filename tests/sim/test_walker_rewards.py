@@ -723,6 +723,31 @@ def test_action_rate_charges_the_change_of_the_policy_action(make_walker, action
         assert info["reward_action_rate"] == pytest.approx(-2.0 * np.mean((moved / 2.0) ** 2), rel=1e-12)
 
 
+@pytest.mark.parametrize("terminate", [True, False])
+def test_fall_charges_the_first_unhealthy_step_once(make_walker, terminate):
+    plain = make_walker(reward="humanlike", action_mode="pd", terminate_when_unhealthy=terminate)
+    charged = make_walker(reward="humanlike", reward_weights={"fall": 50.0}, action_mode="pd",
+                          terminate_when_unhealthy=terminate)
+    for _ in range(2):  # a reset forgets the last episode's fall
+        falls, differences, steps = [], [], 0
+        for env in (plain, charged):
+            env.reset(seed=0)
+        while steps < 300:
+            _, plain_reward, terminated, _, _ = plain.step(np.zeros(6))
+            _, reward, charged_terminated, _, info = charged.step(np.zeros(6))
+            assert charged_terminated == terminated
+            falls.append(info["reward_fall"])
+            differences.append(reward - plain_reward)
+            steps += 1
+            if terminated:
+                break
+        fell_at = next(i for i, value in enumerate(falls) if value != 0.0)
+        assert fell_at < 150 and falls[fell_at] == -50.0  # a zero action falls (reset seed 0: 106 steps)
+        assert falls.count(-50.0) == 1 and set(falls) == {0.0, -50.0}
+        assert differences == pytest.approx([-50.0 if i == fell_at else 0.0 for i in range(len(falls))], abs=1e-9)
+        assert terminate == (fell_at == len(falls) - 1)
+
+
 def test_reward_floor_holds_a_step_at_or_above_it_and_keeps_each_term(make_walker):
     from planargait.errors import InputError
     from planargait.sim.config import WalkerConfig

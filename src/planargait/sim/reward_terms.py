@@ -68,6 +68,24 @@ class Alive(TermCompute):
         return self.weight if step.healthy else -self.weight
 
 
+class Fall(TermCompute):
+    """A fall, charged once: where the shaping penalties outweigh alive and progress, or a lunge pays
+    more than a balance not yet learnt, ending the episode early would otherwise pay."""
+
+    def __init__(self, weight: float, config: WalkerConfig, planar_unit: str) -> None:
+        super().__init__(weight, config, planar_unit)
+        self.reset()
+
+    def reset(self) -> None:
+        self.fallen = False
+
+    def __call__(self, step: StepInput) -> float:
+        if step.healthy or self.fallen:
+            return 0.0
+        self.fallen = True
+        return -self.weight
+
+
 class Progress(TermCompute):
     def __init__(self, weight: float, config: WalkerConfig, planar_unit: str) -> None:
         super().__init__(weight, config, planar_unit)
