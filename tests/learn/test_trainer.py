@@ -135,6 +135,31 @@ def test_a_gated_ramp_waits_for_long_episodes(tmp_path, flicker_calls):
         apply_overrides(TrainConfig(algo="ppo"), ["ramp_after_episode_length=500"]).validate()
 
 
+def test_a_speed_gate_keeps_the_ramp_shut_until_the_episodes_move(tmp_path, flicker_calls, monkeypatch):
+    from planargait.sim.walker import WalkerEnv
+
+    seen = flicker_calls
+    step = WalkerEnv.step
+
+    def at_2_mps(env, action):  # every episode has moved 2 m/s x its time so far
+        *result, info = step(env, action)
+        return (*result, {**info, "x_position": 2.0 * env._step_index * env.config.control_dt})
+
+    monkeypatch.setattr(WalkerEnv, "step", at_2_mps)
+    base = apply_overrides(TrainConfig(algo="ppo", steps=3072, envs=4, log_every_steps=512),
+                           [*TINY_SB3, "ramp_support_flicker=true", "ramp_steps=256", "env.support_flicker_steps=5",
+                            "ramp_after_episode_length=1"])
+    shut = train(apply_overrides(base, ["ramp_after_speed_mps=2.1"]), out=tmp_path / "shut")
+    assert set(seen) == {1} and {r["ramp_start_step"] for r in _rows(shut.run)} == {"-1"}
+    seen.clear()
+    opened = train(apply_overrides(base, ["ramp_after_speed_mps=1.9"]), out=tmp_path / "opened")
+    assert 0 < int(_rows(opened.run)[-1]["ramp_start_step"]) < 3072 and seen[-1] == 5
+    for bad in (["ramp_after_speed_mps=0.5"], ["ramp_after_episode_length=500", "ramp_support_flicker=true",
+                                               "ramp_steps=10", "ramp_after_speed_mps=-1.0"]):
+        with pytest.raises(InputError, match="ramp_after_speed_mps must be"):
+            apply_overrides(TrainConfig(algo="ppo"), bad).validate()
+
+
 def test_assistance_is_full_until_the_gate_then_falls_to_none(tmp_path, monkeypatch):
     from planargait.sim.walker import WalkerEnv
 

@@ -13,6 +13,7 @@ parameterised; the defaults chosen here are documented field by field.
 from __future__ import annotations
 
 import dataclasses
+import math
 import tomllib
 import typing
 from dataclasses import dataclass, field
@@ -180,6 +181,9 @@ class TrainConfig:
                                            f"{RAMP_GATE_EPISODES} finished training episodes first reaches this many "
                                            "control steps (a walk was found), then rises over ramp_steps from there; "
                                            "0: it starts at the first step")
+    ramp_after_speed_mps: float = _f(0.0, "ppo/sac: ramp_after_episode_length's gate also waits until the mean "
+                                          "forward speed of those episodes (the torso's x at the end over the "
+                                          "episode's time) reaches this, m/s: a walk, not a stand (0: length alone)")
     assist_steps: int = _f(0, "ppo/sac: env steps over which env.assist_pitch_gains' torque on the torso falls "
                               "linearly from full to none (0: no assistance). It is full until the ramp starts (at "
                               "ramp_after_episode_length's gate, if any), then falls: the walker learns to step "
@@ -216,6 +220,11 @@ class TrainConfig:
         if self.ramp_support_flicker and (self.ramp_steps < 1 or self.algo == "reinforce"):
             raise InputError("ramp_support_flicker needs ramp_steps >= 1 and algo ppo or sac, got ramp_steps = "
                              f"{self.ramp_steps}, algo = {self.algo}")
+        if not (math.isfinite(self.ramp_after_speed_mps) and self.ramp_after_speed_mps >= 0.0) or (
+                self.ramp_after_speed_mps and not self.ramp_after_episode_length):
+            raise InputError("ramp_after_speed_mps must be a number >= 0 and needs ramp_after_episode_length's gate "
+                             f"(> 0), got {self.ramp_after_speed_mps}, ramp_after_episode_length = "
+                             f"{self.ramp_after_episode_length}")
         if self.ramp_after_episode_length < 0 or (self.ramp_after_episode_length and not (
                 self.ramp_terms or self.ramp_support_flicker)):
             raise InputError("ramp_after_episode_length must be >= 0 and gates a ramp: give ramp_terms or "

@@ -157,6 +157,7 @@ class _RunCallback(BaseCallback):
         self.last_row_step = 0
         self.diverged: str | None = None
         self.recent_lengths: deque = deque(maxlen=RAMP_GATE_EPISODES)
+        self.recent_speeds_mps: deque = deque(maxlen=RAMP_GATE_EPISODES)
 
     def _on_training_start(self) -> None:
         self.term_sums = np.zeros((self.training_env.num_envs, len(TERM_NAMES)))
@@ -168,7 +169,9 @@ class _RunCallback(BaseCallback):
         counters = self.learner.counters
         if config.ramp_after_episode_length and counters[RAMP_START] < 0 and self._aid_gone():
             lengths = self.recent_lengths
-            if len(lengths) == lengths.maxlen and np.mean(lengths) >= config.ramp_after_episode_length:
+            if (len(lengths) == lengths.maxlen and np.mean(lengths) >= config.ramp_after_episode_length
+                    and (not config.ramp_after_speed_mps
+                         or np.mean(self.recent_speeds_mps) >= config.ramp_after_speed_mps)):
                 counters[RAMP_START] = int(self.num_timesteps)
         if config.assist_steps:
             release_start = 0 if config.assist_before_gate else counters.get(RAMP_START, 0)
@@ -214,6 +217,8 @@ class _RunCallback(BaseCallback):
                 self.finished.append(record)
                 if self._aid_gone():  # the gate reads only episodes walked without the aid
                     self.recent_lengths.append(info["episode"]["l"])
+                    self.recent_speeds_mps.append(
+                        info["x_position"] / (info["episode"]["l"] * self.learner.config.env.control_dt))
                 self.term_sums[i] = 0.0
                 self.learner.counters["episodes"] += 1
         self.learner.counters["env_steps"] = int(self.num_timesteps)
