@@ -135,7 +135,8 @@ def test_a_gated_ramp_waits_for_long_episodes(tmp_path, flicker_calls):
         apply_overrides(TrainConfig(algo="ppo"), ["ramp_after_episode_length=500"]).validate()
 
 
-def test_a_speed_gate_keeps_the_ramp_shut_until_the_episodes_move(tmp_path, flicker_calls, monkeypatch):
+@pytest.mark.parametrize("vec", [[], ["vec_env=shared", "vec_workers=0"]])  # shared: its lean infos carry x
+def test_a_speed_gate_keeps_the_ramp_shut_until_the_episodes_move(tmp_path, flicker_calls, monkeypatch, vec):
     from planargait.sim.walker import WalkerEnv
 
     seen = flicker_calls
@@ -148,7 +149,7 @@ def test_a_speed_gate_keeps_the_ramp_shut_until_the_episodes_move(tmp_path, flic
     monkeypatch.setattr(WalkerEnv, "step", at_2_mps)
     base = apply_overrides(TrainConfig(algo="ppo", steps=3072, envs=4, log_every_steps=512),
                            [*TINY_SB3, "ramp_support_flicker=true", "ramp_steps=256", "env.support_flicker_steps=5",
-                            "ramp_after_episode_length=1"])
+                            "ramp_after_episode_length=1", *vec])
     shut = train(apply_overrides(base, ["ramp_after_speed_mps=2.1"]), out=tmp_path / "shut")
     assert set(seen) == {1} and {r["ramp_start_step"] for r in _rows(shut.run)} == {"-1"}
     seen.clear()

@@ -8,8 +8,8 @@ observations, actions, rewards and end flags of all envs live in shared arrays;
 one step costs one one-byte message to each worker and one reply each, which is
 empty unless an episode ended there. Per-step ``info`` dicts never cross the
 process boundary: each lane sums the ``reward_<term>`` values of an episode and
-reports them, with Monitor's ``episode`` dict and the terminal observation, only
-at the step that ends it.
+reports them, with Monitor's ``episode`` dict, the last ``x_position`` and the
+terminal observation, only at the step that ends it.
 
 Hand-offs: both sides spin on shared doorbells for up to ``spin_s`` (yielding the
 CPU to any other runnable process at each turn) before blocking on the pipe.
@@ -22,8 +22,8 @@ otherwise idle machine and collapses under other load (measured: see
 ``SharedMemoryVecEnv`` puts the pool behind Stable-Baselines3's ``VecEnv``
 (auto-reset, ``terminal_observation`` and ``TimeLimit.truncated`` in ``info``,
 as ``SubprocVecEnv`` does). Its ``infos`` hold, at the step that ends an
-episode, the episode's sum of each ``reward_<term>`` and Monitor's ``episode``;
-at other steps they are empty. planargait's ``_RunCallback`` adds the
+episode, the episode's sum of each ``reward_<term>``, Monitor's ``episode`` and the
+last ``x_position``; at other steps they are empty. planargait's ``_RunCallback`` adds the
 ``reward_<term>`` values of every step, so it gets the same episode totals.
 
 The same pool steps only a subset of its envs without auto-reset
@@ -65,8 +65,9 @@ from stable_baselines3.common.vec_env.base_vec_env import (
 
 SUM_PREFIX = "reward_"
 """Info keys with this prefix are summed over the episode in the worker."""
-KEEP_KEYS = ("episode",)
-"""Info keys copied from the last step of an episode (Monitor's ``episode`` dict)."""
+KEEP_KEYS = ("episode", "x_position")
+"""Info keys copied from the last step of an episode (Monitor's ``episode`` dict, and the torso's
+``x_position`` that ``TrainConfig.ramp_after_speed_mps``'s gate reads)."""
 
 _STEP = b"s"
 _ERROR = b"E"
