@@ -217,8 +217,9 @@ class _RunCallback(BaseCallback):
                 self.finished.append(record)
                 if self._aid_gone():  # the gate reads only episodes walked without the aid
                     self.recent_lengths.append(info["episode"]["l"])
-                    self.recent_speeds_mps.append(
-                        info["x_position"] / (info["episode"]["l"] * self.learner.config.env.control_dt))
+                    if self.learner.config.ramp_after_speed_mps:
+                        self.recent_speeds_mps.append(
+                            info["x_position"] / (info["episode"]["l"] * self.learner.config.env.control_dt))
                 self.term_sums[i] = 0.0
                 self.learner.counters["episodes"] += 1
         self.learner.counters["env_steps"] = int(self.num_timesteps)
