@@ -101,7 +101,7 @@ TERMS: tuple[RewardTerm, ...] = (
                                  "has touched for longer than loading_s: a stance on the heel, toe up", t.HeelRock),
     RewardTerm("action_rate", 1.0, "-w x mean over joints of ((a_t - a_{t-1}) / 2)^2, a the clipped policy action "
                                    "(in pd mode the targets'); 0 on an episode's first step", t.ActionRate),
-    RewardTerm("fall", 100.0, "-w once, on the first step that is not healthy (the alive test; with "
+    RewardTerm("fall", 25.0, "-w once, on the first step that is not healthy (the alive test; with "
                               "terminate_when_unhealthy the episode ends there)", t.Fall),
 )
 TERM_NAMES = tuple(term.name for term in TERMS)
