@@ -161,6 +161,37 @@ def test_a_speed_gate_keeps_the_ramp_shut_until_the_episodes_move(tmp_path, flic
             apply_overrides(TrainConfig(algo="ppo"), bad).validate()
 
 
+def test_scales_until_stand_hold_until_the_episodes_are_long_then_end(tmp_path, monkeypatch):
+    from planargait.sim.walker import WalkerEnv
+
+    seen = []
+    original = WalkerEnv.set_term_scales
+    monkeypatch.setattr(WalkerEnv, "set_term_scales", lambda env, scales: (seen.append(scales), original(env, scales)))
+    base = apply_overrides(TrainConfig(algo="ppo", steps=3072, envs=4, log_every_steps=512),
+                           [*TINY_SB3, "ramp_terms=[\"knee_range\"]", "ramp_steps=256", "reward_weights.fall=25"])
+    stand = ["scales_until_stand.fall=4.0"]
+    never = train(apply_overrides(base, ["ramp_after_episode_length=10000", *stand]), out=tmp_path / "never")
+    assert {s["fall"] for s in seen} == {4.0} and {s["knee_range"] for s in seen} == {0.0}
+    assert {r["stand_step"] for r in _rows(never.run)} == {"-1"}
+    seen.clear()
+    # Random-action episodes last about 20 steps: the walker "stands" at the 100th finished episode, and
+    # with a speed gate no random walker meets, the ramp stays shut after it.
+    stood = train(apply_overrides(base, ["ramp_after_episode_length=1", "ramp_after_speed_mps=5.0", *stand]),
+                  out=tmp_path / "stood")
+    rows = _rows(stood.run)
+    stand_step = int(rows[-1]["stand_step"])
+    assert 0 < stand_step < 3072 and {r["ramp_start_step"] for r in rows} == {"-1"}
+    falls = [s["fall"] for s in seen]
+    assert falls[0] == 4.0 and falls[-1] == 1.0 and falls == sorted(falls, reverse=True)
+    assert {s["knee_range"] for s in seen} == {0.0}
+    for bad, message in ((["scales_until_stand.fall=4"], "needs ramp_after_episode_length"),
+                         (["ramp_after_episode_length=5", "scales_until_stand.knee_range=4"], "is in ramp_terms"),
+                         (["ramp_after_episode_length=5", "scales_until_stand.fall=-1"], "must be a number >= 0"),
+                         (["ramp_after_episode_length=5", "scales_until_stand.nope=1"], "unknown reward term")):
+        with pytest.raises(InputError, match=message):
+            apply_overrides(TrainConfig(algo="ppo"), ["ramp_terms=[\"knee_range\"]", "ramp_steps=10", *bad]).validate()
+
+
 def test_assistance_is_full_until_the_gate_then_falls_to_none(tmp_path, monkeypatch):
     from planargait.sim.walker import WalkerEnv
 

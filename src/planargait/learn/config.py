@@ -184,6 +184,10 @@ class TrainConfig:
     ramp_after_speed_mps: float = _f(0.0, "ppo/sac: ramp_after_episode_length's gate also waits until the mean "
                                           "forward speed of those episodes (the torso's x at the end over the "
                                           "episode's time) reaches this, m/s: a walk, not a stand (0: length alone)")
+    scales_until_stand: dict = _f({}, "ppo/sac: factors on the named terms' weights until the walker first "
+                                      "stands, that is until ramp_after_episode_length's mean length is first met "
+                                      "(ramp_after_speed_mps aside), then 1: balance first (e.g. fall = 4.0), then "
+                                      "walk (ramp_after_speed_mps), then the shaping")
     assist_steps: int = _f(0, "ppo/sac: env steps over which env.assist_pitch_gains' torque on the torso falls "
                               "linearly from full to none (0: no assistance). It is full until the ramp starts (at "
                               "ramp_after_episode_length's gate, if any), then falls: the walker learns to step "
@@ -229,6 +233,17 @@ class TrainConfig:
                 self.ramp_terms or self.ramp_support_flicker)):
             raise InputError("ramp_after_episode_length must be >= 0 and gates a ramp: give ramp_terms or "
                              f"ramp_support_flicker as well, got {self.ramp_after_episode_length}")
+        for term, factor in self.scales_until_stand.items():
+            if term not in TERM_NAMES:
+                raise unknown_name("reward term in scales_until_stand", term, TERM_NAMES)
+            if term in self.ramp_terms:
+                raise InputError(f"scales_until_stand.{term}: the term is in ramp_terms, which hold it at 0 until "
+                                 "the gate; drop it from one of the two")
+            if not (isinstance(factor, (int, float)) and math.isfinite(factor) and factor >= 0.0):
+                raise InputError(f"scales_until_stand.{term} must be a number >= 0, got {factor!r}")
+        if self.scales_until_stand and not self.ramp_after_episode_length:
+            raise InputError("scales_until_stand needs ramp_after_episode_length's gate (> 0), which says when the "
+                             "walker stands: also --set ramp_after_episode_length=500")
         if bool(self.assist_steps) != any(self.env.assist_pitch_gains) or self.assist_steps < 0 or (
                 self.assist_steps and self.algo == "reinforce") or (self.assist_before_gate and not self.assist_steps):
             raise InputError("assist_steps > 0 and env.assist_pitch_gains (kp, kd) go together (and assist_before_gate "

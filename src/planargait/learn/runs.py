@@ -37,8 +37,8 @@ from planargait.sim.rewards import TERM_NAMES
 
 METRIC_COLUMNS = (
     "env_steps", "episodes", "updates", "return", "episode_length", "policy_loss", "value_loss",
-    *(f"reward_{term}" for term in TERM_NAMES), "ramp_start_step", "wall_time_s",
-)  # ramp_start_step: where a gated ramp began (-1: not yet; empty: no gate)
+    *(f"reward_{term}" for term in TERM_NAMES), "ramp_start_step", "stand_step", "wall_time_s",
+)  # ramp_start_step: where a gated ramp began; stand_step: where scales_until_stand ended (-1: not yet; empty: unused)
 
 
 class RunDir:

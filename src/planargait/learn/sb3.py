@@ -122,6 +122,7 @@ def build_policy(config: TrainConfig, obs_dim: int, act_dim: int):
 
 
 RAMP_START = "ramp_start_step"
+STAND = "stand_step"
 
 
 def ramp_scale(env_steps: int, ramp_steps: int, start_step: int = 0) -> float:
@@ -167,12 +168,14 @@ class _RunCallback(BaseCallback):
     def _on_rollout_start(self) -> None:
         config = self.learner.config
         counters = self.learner.counters
-        if config.ramp_after_episode_length and counters[RAMP_START] < 0 and self._aid_gone():
-            lengths = self.recent_lengths
-            if (len(lengths) == lengths.maxlen and np.mean(lengths) >= config.ramp_after_episode_length
-                    and (not config.ramp_after_speed_mps
-                         or np.mean(self.recent_speeds_mps) >= config.ramp_after_speed_mps)):
-                counters[RAMP_START] = int(self.num_timesteps)
+        lengths = self.recent_lengths
+        long_enough = (config.ramp_after_episode_length and self._aid_gone() and len(lengths) == lengths.maxlen
+                       and np.mean(lengths) >= config.ramp_after_episode_length)
+        if long_enough and counters.get(STAND, 0) < 0:
+            counters[STAND] = int(self.num_timesteps)
+        if long_enough and counters[RAMP_START] < 0 and (
+                not config.ramp_after_speed_mps or np.mean(self.recent_speeds_mps) >= config.ramp_after_speed_mps):
+            counters[RAMP_START] = int(self.num_timesteps)
         if config.assist_steps:
             release_start = 0 if config.assist_before_gate else counters.get(RAMP_START, 0)
             release = ramp_scale(self.num_timesteps, config.assist_steps, release_start)
@@ -185,8 +188,11 @@ class _RunCallback(BaseCallback):
             self.model.gamma = self.model.rollout_buffer.gamma = (
                 config.ppo.gamma if gate_open else config.ppo.gamma_until_gate)
         scale = ramp_scale(self.num_timesteps, config.ramp_steps, counters.get(RAMP_START, 0))
-        if config.ramp_terms:
-            self.training_env.env_method("set_term_scales", dict.fromkeys(config.ramp_terms, scale))
+        if config.ramp_terms or config.scales_until_stand:
+            standing = counters.get(STAND, 0) >= 0
+            self.training_env.env_method("set_term_scales", {
+                **dict.fromkeys(config.ramp_terms, scale),
+                **{term: 1.0 if standing else factor for term, factor in config.scales_until_stand.items()}})
         if config.ramp_support_flicker:
             steps = 1 + round((config.env.support_flicker_steps - 1) * scale)
             self.training_env.env_method("set_support_flicker_steps", steps)
@@ -265,6 +271,8 @@ class SB3Learner:
         self.counters = {"env_steps": 0, "episodes": 0, "updates": 0}
         if config.ramp_after_episode_length:
             self.counters[RAMP_START] = -1  # not yet: the gate is shut
+        if config.scales_until_stand:
+            self.counters[STAND] = -1
 
     def load_state_dict(self, state: dict) -> None:
         restore_sb3_state(self.model, self.venv, state)
