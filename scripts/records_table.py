@@ -66,7 +66,12 @@ def _milestones(metrics: dict[str, np.ndarray] | None) -> str:
     if gate is None:  # trained before the gated ramp existed
         return f"n/a / {first}"
     opened = gate[np.isfinite(gate) & (gate >= 0)]
-    return f"{opened[-1] / 1e6:.2f}M / {first}" if opened.size else f"shut / {first}"
+    cell = f"{opened[-1] / 1e6:.2f}M / {first}" if opened.size else f"shut / {first}"
+    stand = metrics.get("stand_step")  # scales_until_stand's end, where a run has one
+    if stand is None or not np.isfinite(stand).any():
+        return cell
+    stood = stand[np.isfinite(stand) & (stand >= 0)]
+    return (f"stood {stood[-1] / 1e6:.2f}M, " if stood.size else "never stood, ") + cell
 
 
 ROWS: list[tuple[str, Callable[[GaitReport], str], str]] = [
