@@ -4,7 +4,7 @@ Each claim compares one measure of the evaluation summaries (``gait.json``) of t
 conditions, one value per training seed:
 
 - the effect: mean of A - mean of B, with a 95 % bootstrap interval
-  (:func:`scipy.stats.bootstrap`, BCa, resampling seeds within each condition);
+  (:func:`scipy.stats.bootstrap`, percentile, resampling seeds within each condition);
 - a rank test: Mann-Whitney U (:func:`scipy.stats.mannwhitneyu`), one-sided in the
   claimed direction, two-sided for a claim of no effect;
 - a verdict. A claim of a direction **holds** when the interval lies on its side of
@@ -76,6 +76,8 @@ CLAIMS: tuple[Claim, ...] = (
           _legs_mean("heel_strike_ratio"), "planar_deg", "comparative", "equal", margin=0.1),
     Claim("pv3_reward", "a reward on PV3 itself gives flatter planes than the planar reward", "PV3 % (mean of legs)",
           _legs_mean("pv", 2), "pv3", "proposed", "less"),
+    Claim("humanlike_planar_pv3", "with the gait-event penalties (humanlike), the planar term still lowers PV3",
+          "PV3 % (mean of legs)", _legs_mean("pv", 2), "humanlike", "humanlike_no_planar", "less"),
 )
 
 
