@@ -8,6 +8,8 @@
       tb/                         TensorBoard events
       checkpoints/ckpt_<steps>.safetensors
       policy.safetensors          the final policy
+      starts/start-<k>/           with TrainConfig.starts > 1: each start, a run folder of its own
+      starts.json                 which start was kept, and each one's distance
       evaluation/                 the default evaluation (EvaluationLayout)
       evaluation-[ENGINE-]SEED-EPISODES/   a named one (scripts/record_run.py)
 
@@ -46,6 +48,8 @@ TRAJECTORY_FILE = "trajectory.npz"
 FIGURES_DIR = "figures"
 VIDEO_STEM = "video"
 CYCLES_FILE = "cycles.csv"
+STARTS_DIR = "starts"
+STARTS_FILE = "starts.json"
 
 
 @dataclass(frozen=True)
@@ -116,6 +120,13 @@ class RunLayout:
     @property
     def legacy_policy(self) -> Path:
         return self.path / LEGACY_POLICY_FILE
+
+    @property
+    def starts_summary(self) -> Path:
+        return self.path / STARTS_FILE
+
+    def start(self, index: int) -> Path:
+        return self.path / STARTS_DIR / f"start-{index}"
 
     @property
     def evaluation(self) -> EvaluationLayout:

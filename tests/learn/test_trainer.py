@@ -591,3 +591,56 @@ def test_reinforce_on_the_shared_memory_pool_learns_exactly_what_the_in_process_
 def test_reinforce_refuses_the_subproc_vector_env():
     with pytest.raises(InputError, match="vec_env = subproc is for ppo and sac"):
         apply_overrides(TrainConfig(algo="reinforce"), ["vec_env=subproc"])
+
+
+def _starts_config(*extra):
+    return apply_overrides(TrainConfig(algo="ppo", steps=2048, envs=4, log_every_steps=256),
+                           [*TINY_SB3, "starts=3", "start_steps=1024", *extra])
+
+
+def test_starts_keep_the_furthest_and_train_it_on_from_its_checkpoint(tmp_path):
+    import json
+
+    from planargait.learn.trainer import start_distance_m
+
+    result = train(_starts_config(), out=tmp_path / "run")
+    summary = json.loads(result.run.layout.starts_summary.read_text())
+    starts = [RunDir(result.run.layout.start(i)) for i in range(3)]
+    distances = [start_distance_m(start, 1024) for start in starts]
+    assert [s["distance_m"] for s in summary["starts"]] == pytest.approx(distances)
+    kept = summary["kept"]
+    assert kept == int(np.argmax(distances)) and summary["env_steps_dropped"] == 2 * 1024
+    assert summary["starts"][0]["seed"] == 0 and len({s["seed"] for s in summary["starts"]}) == 3
+    assert all(read_checkpoint(s.checkpoints()[-1])["counters"]["env_steps"] == 1024 for s in starts)
+    rows, kept_rows = _rows(result.run), _rows(starts[kept])
+    assert rows[: len(kept_rows)] == kept_rows and int(rows[-1]["env_steps"]) == 2048
+    assert result.finished and result.counters["env_steps"] == 2048 and result.run.policy_path.is_file()
+    assert all(np.isfinite(float(r["episode_distance_m"])) for r in rows)
+
+
+def test_a_start_that_goes_far_enough_is_kept_at_once(tmp_path, monkeypatch):
+    from planargait.learn import trainer
+
+    monkeypatch.setattr(trainer, "start_distance_m", lambda run, steps: 5.0)
+    result = train(_starts_config("start_distance_m=1.0"), out=tmp_path / "run")
+    assert not result.run.layout.start(1).exists() and result.counters["env_steps"] == 2048
+    assert '"kept": 0' in result.run.layout.starts_summary.read_text()
+
+
+def test_starts_resume_after_a_stop_between_them(tmp_path):
+    import shutil
+
+    straight = train(_starts_config(), out=tmp_path / "straight")
+    resumed = train(_starts_config(), out=tmp_path / "resumed")
+    # As if killed after start 1: start 2, the choice and everything after it are gone.
+    shutil.rmtree(resumed.run.layout.start(2))
+    for path in (resumed.run.layout.starts_summary, resumed.run.policy_path, *resumed.run.checkpoints()):
+        path.unlink()
+    again = train(_starts_config(), resume=resumed.run.path)
+    assert again.counters == straight.counters
+    assert again.run.layout.starts_summary.read_text() == straight.run.layout.starts_summary.read_text()
+    for bad in (["start_steps=0"], ["start_steps=2048"], ["start_distance_m=-1"]):
+        with pytest.raises(InputError, match="starts must be >= 1"):
+            _starts_config(*bad)
+    with pytest.raises(InputError, match="starts must be >= 1"):
+        apply_overrides(TrainConfig(), ["starts=2", "start_steps=10"])

@@ -188,6 +188,16 @@ class TrainConfig:
                                       "stands, that is until ramp_after_episode_length's mean length is first met "
                                       "(ramp_after_speed_mps aside), then 1: balance first (e.g. fall = 4.0), then "
                                       "walk (ramp_after_speed_mps), then the shaping")
+    starts: int = _f(1, "ppo/sac: up to this many fresh starts (seed, then seeds drawn from it) train one after "
+                        "another for start_steps env steps each; the first whose training episodes end "
+                        "start_distance_m forward on average is kept (if none does, the furthest), and it trains on "
+                        "to steps. A take-off that one start misses, the next may find; each start dropped costs "
+                        "start_steps more env steps (starts.json in the run says which was kept)")
+    start_steps: int = _f(0, "ppo/sac, with starts > 1: env steps of each start before the choice (its schedules "
+                             "run over steps, as if it went on)")
+    start_distance_m: float = _f(0.0, "ppo/sac, with starts > 1: the mean forward distance (m) of a start's training "
+                                      "episodes over its last tenth that keeps it at once (0: every start runs, "
+                                      "the furthest is kept)")
     assist_steps: int = _f(0, "ppo/sac: env steps over which env.assist_pitch_gains' torque on the torso falls "
                               "linearly from full to none (0: no assistance). It is full until the ramp starts (at "
                               "ramp_after_episode_length's gate, if any), then falls: the walker learns to step "
@@ -250,6 +260,12 @@ class TrainConfig:
                              "needs them), with algo ppo or sac, "
                              f"got assist_steps = {self.assist_steps}, env.assist_pitch_gains = "
                              f"{tuple(self.env.assist_pitch_gains)}, algo = {self.algo}")
+        if self.starts < 1 or (self.starts > 1 and not (
+                self.algo != "reinforce" and 0 < self.start_steps < self.steps
+                and math.isfinite(self.start_distance_m) and self.start_distance_m >= 0.0)):
+            raise InputError("starts must be >= 1, and starts > 1 needs algo ppo or sac, 0 < start_steps < steps and "
+                             f"start_distance_m >= 0, got starts = {self.starts}, algo = {self.algo}, start_steps = "
+                             f"{self.start_steps}, steps = {self.steps}, start_distance_m = {self.start_distance_m}")
         for name, minimum in (("episodes", 1), ("steps", 1), ("envs", 1), ("keep_checkpoints", 1),
                               ("log_every_steps", 1), ("torch_threads", 1), ("update_threads", 0)):
             if getattr(self, name) < minimum:

@@ -4,7 +4,7 @@
 
     RUN/
       config.toml        everything needed to rerun (written first, atomically)
-      metrics.csv        one row per update: counters, losses, each reward term
+      metrics.csv        one row per update: counters, episodes (length, distance), losses, each reward term
       tb/                TensorBoard events
       checkpoints/       ckpt_<env steps>.safetensors, checksummed, written atomically
       policy.safetensors the final policy, loadable by planargait.load_policy
@@ -36,7 +36,7 @@ from planargait.learn.config import TrainConfig, load_config_file
 from planargait.sim.rewards import TERM_NAMES
 
 METRIC_COLUMNS = (
-    "env_steps", "episodes", "updates", "return", "episode_length", "policy_loss", "value_loss",
+    "env_steps", "episodes", "updates", "return", "episode_length", "episode_distance_m", "policy_loss", "value_loss",
     *(f"reward_{term}" for term in TERM_NAMES), "ramp_start_step", "stand_step", "wall_time_s",
 )  # ramp_start_step: where a gated ramp began; stand_step: where scales_until_stand ended (-1: not yet; empty: unused)
 

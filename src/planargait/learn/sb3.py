@@ -218,7 +218,8 @@ class _RunCallback(BaseCallback):
         for i, info in enumerate(infos):
             self.term_sums[i] += [float(info.get(f"reward_{t}", 0.0)) for t in TERM_NAMES]
             if dones[i] and "episode" in info:
-                record = {"return": info["episode"]["r"], "episode_length": info["episode"]["l"]}
+                record = {"return": info["episode"]["r"], "episode_length": info["episode"]["l"],
+                          "episode_distance_m": float(info.get("x_position", math.nan))}
                 record.update({f"reward_{t}": v for t, v in zip(TERM_NAMES, self.term_sums[i])})
                 self.finished.append(record)
                 if self._aid_gone():  # the gate reads only episodes walked without the aid
@@ -235,7 +236,7 @@ class _RunCallback(BaseCallback):
             return False
         if self.session.checkpoint_due():
             self.session.save_checkpoint(self.learner.state_dict(), self.num_timesteps)
-        return not self.session.stop.requested
+        return not self.session.stop.requested and not self.learner.start_done()
 
     def write_row(self) -> None:
         advance = self.num_timesteps - self.last_row_step
@@ -247,8 +248,8 @@ class _RunCallback(BaseCallback):
             "policy_loss": self.capture.values.get(loss_keys[0], math.nan),
             "value_loss": self.capture.values.get(loss_keys[1], math.nan),
         }
-        for key in ("return", "episode_length", *(f"reward_{t}" for t in TERM_NAMES)):
-            values = [f[key] for f in self.finished]
+        for key in ("return", "episode_length", "episode_distance_m", *(f"reward_{t}" for t in TERM_NAMES)):
+            values = [f[key] for f in self.finished if math.isfinite(f[key])]
             row[key] = float(np.mean(values)) if values else math.nan
         self.finished = []
         self.last_row_step = self.num_timesteps
@@ -261,8 +262,11 @@ class SB3Learner:
 
     unit = "steps"
 
-    def __init__(self, config: TrainConfig, obs_dim: int, act_dim: int, init=None) -> None:
+    def __init__(self, config: TrainConfig, obs_dim: int, act_dim: int, init=None,
+                 stop_at_steps: int | None = None) -> None:
         self.config, self.obs_dim, self.act_dim = config, obs_dim, act_dim
+        # A start (TrainConfig.starts) stops here; its schedules still run over config.steps.
+        self.stop_at_steps = config.steps if stop_at_steps is None else stop_at_steps
         self.venv = build_vec_env(config)
         self.model = build_model(config, self.venv)
         set_update_threads(self.model, config.update_threads)
@@ -310,7 +314,11 @@ class SB3Learner:
         callback.write_row()
 
     def finished(self) -> bool:
-        return self.counters["env_steps"] >= self.config.steps
+        return self.counters["env_steps"] >= self.stop_at_steps
+
+    def start_done(self) -> bool:
+        """A start has had its steps (a whole run ends in SB3's own loop, after its last update)."""
+        return self.stop_at_steps < self.config.steps and self.finished()
 
     def state_dict(self) -> dict:
         return _sb3_state(self.config, self.model, self.venv, self.counters, self.obs_dim, self.act_dim)

@@ -7,11 +7,18 @@ from its newest valid checkpoint with the same counters and random streams.
 
 from __future__ import annotations
 
+import copy
+import csv
+import json
+import math
+import shutil
 import time
 from pathlib import Path
 
+import numpy as np
 import torch
 
+from planargait.atomic import atomic_write_bytes, atomic_write_text
 from planargait.errors import InputError
 from planargait.learn import artifacts
 from planargait.learn.config import TrainConfig
@@ -41,15 +48,27 @@ def train(config: TrainConfig, out: str | Path | None = None, resume: str | Path
         _check_compatible(run, checkpoint, config, obs_dim, act_dim)
     else:
         init = _warm_start_policy(config, obs_dim, act_dim)
-        run.create(config)
-    learner = make_learner(config, obs_dim, act_dim, init)
+        if resume is None:
+            run.create(config)
+        if config.starts > 1:
+            kept = _keep_a_start(config, run, init, obs_dim, act_dim)
+            if isinstance(kept, TrainResult):  # stopped during a start; --resume goes on with it
+                return TrainResult(run, False, kept.stopped_by, kept.counters, kept.checkpoint_s, kept.wall_time_s)
+            checkpoint, init = kept, None
+    return _train_learner(config, run, checkpoint, init, obs_dim, act_dim)
+
+
+def _train_learner(config: TrainConfig, run: RunDir, checkpoint: dict | None, init, obs_dim: int, act_dim: int,
+                   stop_at_steps: int | None = None) -> TrainResult:
+    """Build the learner, continue it from ``checkpoint`` (if any), train it and write its policy."""
+    learner = make_learner(config, obs_dim, act_dim, init, stop_at_steps)
     try:
         wall = 0.0
         if checkpoint is not None:
             learner.load_state_dict(checkpoint)
             run.truncate_metrics(checkpoint["metrics_rows"])
             wall = checkpoint["wall_time_s"]
-        total = config.episodes if learner.unit == "episodes" else config.steps
+        total = config.episodes if learner.unit == "episodes" else (stop_at_steps or config.steps)
         session = TrainingSession(run, config, total, _done(learner), learner.unit, wall,
                                   tb_step=learner.counters["env_steps"] if checkpoint is not None else None)
         try:
@@ -65,15 +84,89 @@ def train(config: TrainConfig, out: str | Path | None = None, resume: str | Path
                        session.checkpoint_s, session.wall_time_s)
 
 
-def make_learner(config: TrainConfig, obs_dim: int, act_dim: int, init=None) -> Learner:
-    """The learner of ``config.algo``, fresh (a warm start from ``init`` for PPO/SAC)."""
+def start_config(config: TrainConfig, index: int) -> TrainConfig:
+    """Start ``index`` of a run with ``starts`` > 1: the run's settings with its own seed (start 0 keeps the
+    run's), as a plain run (its schedules over ``steps``; the trainer stops it at ``start_steps``)."""
+    start = copy.deepcopy(config)
+    if index:
+        start.seed = int(np.random.SeedSequence([config.seed, index]).generate_state(1)[0] >> 1)
+    start.starts, start.start_steps, start.start_distance_m = 1, 0, 0.0
+    return start
+
+
+def start_distance_m(run: RunDir, start_steps: int) -> float:
+    """The mean forward distance of a start's training episodes over its last tenth of ``start_steps``
+    (-inf without a finished episode there)."""
+    with open(run.metrics_path, newline="") as handle:
+        values = [float(row["episode_distance_m"]) for row in csv.DictReader(handle)
+                  if row.get("episode_distance_m") and float(row["env_steps"]) > 0.9 * start_steps]
+    return float(np.mean(values)) if values else -math.inf
+
+
+def _keep_a_start(config: TrainConfig, run: RunDir, init, obs_dim: int, act_dim: int) -> dict | TrainResult:
+    """Train the starts one after another (each resumable in ``starts/start-<k>``) until one goes
+    ``start_distance_m`` forward, keep it (or the furthest) as the run's first checkpoint and metrics."""
+    starts, kept = [], None
+    for index in range(config.starts):
+        folder = RunDir(run.layout.start(index))
+        trained = _train_start(start_config(config, index), folder, config.start_steps, init, obs_dim, act_dim)
+        if isinstance(trained, TrainResult):
+            return trained
+        distance = start_distance_m(folder, config.start_steps)
+        starts.append({"start": index, "seed": start_config(config, index).seed,
+                       "env_steps": int(trained["counters"]["env_steps"]), "distance_m": distance})
+        if config.start_distance_m and distance >= config.start_distance_m:
+            kept = index
+            break
+    if kept is None:
+        kept = max(range(len(starts)), key=lambda i: starts[i]["distance_m"])
+    chosen = RunDir(run.layout.start(kept))
+    path, checkpoint = chosen.latest_checkpoint()
+    lines = chosen.metrics_path.read_text().splitlines(keepends=True)
+    atomic_write_text(run.metrics_path, "".join(lines[: checkpoint["metrics_rows"] + 1]))
+    atomic_write_text(run.layout.starts_summary, json.dumps({
+        "kept": kept, "start_steps": config.start_steps, "start_distance_m": config.start_distance_m,
+        "env_steps_dropped": sum(s["env_steps"] for s in starts if s["start"] != kept),
+        "starts": [{**s, "distance_m": s["distance_m"] if math.isfinite(s["distance_m"]) else None} for s in starts],
+    }, indent=2) + "\n")
+    # Last: a checkpoint in the run marks the choice made, and a resume continues from it.
+    atomic_write_bytes(run.checkpoints_path / path.name, path.read_bytes())
+    return checkpoint
+
+
+def _train_start(config: TrainConfig, folder: RunDir, start_steps: int, init, obs_dim: int,
+                 act_dim: int) -> dict | TrainResult:
+    """The last checkpoint of a start trained to ``start_steps`` (resumed, or begun again if it has none),
+    or the result of a session stopped before."""
+    checkpoint = None
+    if folder.is_run():
+        found = folder.latest_checkpoint()
+        if found is None:
+            shutil.rmtree(folder.path)
+        elif found[1]["counters"]["env_steps"] >= start_steps:
+            return found[1]
+        else:
+            checkpoint = found[1]
+    if checkpoint is None:
+        folder.create(config)
+    result = _train_learner(config, folder, checkpoint, init if checkpoint is None else None, obs_dim, act_dim,
+                            stop_at_steps=start_steps)
+    if not result.finished:
+        return result
+    return folder.latest_checkpoint()[1]
+
+
+def make_learner(config: TrainConfig, obs_dim: int, act_dim: int, init=None,
+                 stop_at_steps: int | None = None) -> Learner:
+    """The learner of ``config.algo``, fresh (a warm start from ``init`` for PPO/SAC; a PPO/SAC start
+    stops at ``stop_at_steps``)."""
     if config.algo == "reinforce":
         from planargait.learn.reinforce import ReinforceLearner
 
         return ReinforceLearner(config, obs_dim, act_dim)
     from planargait.learn.sb3 import SB3Learner
 
-    return SB3Learner(config, obs_dim, act_dim, init=init)
+    return SB3Learner(config, obs_dim, act_dim, init=init, stop_at_steps=stop_at_steps)
 
 
 def _done(learner: Learner) -> int:
@@ -104,14 +197,16 @@ def default_run_dir(config: TrainConfig) -> Path:
     return Path("runs") / f"{config.preset}-{config.algo}-s{config.seed}-{time.strftime('%Y%m%d-%H%M%S')}"
 
 
-def _resume_checkpoint(run: RunDir, stored: TrainConfig, config: TrainConfig) -> dict:
-    for name in ("algo", "preset", "seed", "reward_weights", "env"):
+def _resume_checkpoint(run: RunDir, stored: TrainConfig, config: TrainConfig) -> dict | None:
+    for name in ("algo", "preset", "seed", "reward_weights", "env", "starts", "start_steps", "start_distance_m"):
         if getattr(stored, name) != getattr(config, name):
             raise InputError(
                 f"--resume {run.path}: {name} is {getattr(stored, name)!r} in the run, not {getattr(config, name)!r}; "
                 "a resumed run keeps its settings (only the budget may grow)"
             )
     found = run.latest_checkpoint()
+    if found is None and config.starts > 1 and not run.checkpoints():
+        return None  # no start kept yet: the starts go on
     if found is None:
         raise InputError(
             f"--resume {run.path}: no valid checkpoint in {run.checkpoints_path}; start a new run with --out"
