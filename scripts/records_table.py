@@ -23,6 +23,7 @@ cycle in the bundled trials: planargait.gait.reference.human_kinematic_reference
 
 from __future__ import annotations
 
+import json
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -67,6 +68,10 @@ def _milestones(metrics: dict[str, np.ndarray] | None) -> str:
         return f"n/a / {first}"
     opened = gate[np.isfinite(gate) & (gate >= 0)]
     cell = f"{opened[-1] / 1e6:.2f}M / {first}" if opened.size else f"shut / {first}"
+    starts = metrics.get("starts")
+    if starts:
+        distances = ", ".join("n/a" if s["distance_m"] is None else f"{s['distance_m']:.1f}" for s in starts["starts"])
+        cell = f"start {starts['kept']} kept ({distances} m at {starts['start_steps'] / 1e6:.2f}M), {cell}"
     stand = metrics.get("stand_step")  # scales_until_stand's end, where a run has one
     if stand is None or not np.isfinite(stand).any():
         return cell
@@ -213,7 +218,10 @@ def _load(name: str) -> tuple[GaitReport, dict | None]:
     record = RunLayout(folder)
     if not record.evaluation.gait.is_file():
         raise InputError(f"{folder}: no evaluation/gait.json; record it with scripts/record_run.py")
-    return GaitReport.load(record.evaluation.gait), read_metrics(record.metrics)
+    metrics = read_metrics(record.metrics)
+    if metrics is not None and record.starts_summary.is_file():  # TrainConfig.starts: which start was kept
+        metrics["starts"] = json.loads(record.starts_summary.read_text())
+    return GaitReport.load(record.evaluation.gait), metrics
 
 
 if __name__ == "__main__":

@@ -1,0 +1,13 @@
+"""scripts/records_table.py: the training milestones of a record."""
+
+import numpy as np
+
+
+def test_milestones_name_the_gate_the_first_full_episode_and_the_kept_start(load_script):
+    script = load_script("records_table")
+    metrics = {"env_steps": np.array([250_000.0, 300_000.0]), "episode_length": np.array([400.0, 1000.0]),
+               "ramp_start_step": np.array([-1.0, 280_000.0])}
+    assert script._milestones(metrics) == "0.28M / 0.30M"
+    metrics["starts"] = {"kept": 1, "start_steps": 350_000,
+                         "starts": [{"distance_m": 0.81}, {"distance_m": 6.94}]}
+    assert script._milestones(metrics) == "start 1 kept (0.8, 6.9 m at 0.35M), 0.28M / 0.30M"
