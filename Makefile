@@ -27,7 +27,7 @@ demo: $(STAMP)
 	$(BIN)/planargait demo --out demo_out
 
 test: $(STAMP)
-	$(BIN)/python -m pytest -q -m "not slow"
+	$(BIN)/python -m pytest -q -m "not slow" --durations=15
 
 test-all: $(STAMP)
 	$(BIN)/python -m pytest -q

@@ -6,6 +6,11 @@ if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
 
 import numpy as np
 import pytest
+from hypothesis import settings
+
+# The property tests check values, not speed: a machine busy with training is no failure of them.
+settings.register_profile("planargait", deadline=None)
+settings.load_profile("planargait")
 
 from planargait.gait.synthetic import synthetic_trajectory
 

@@ -304,9 +304,10 @@ def test_sigterm_writes_a_checkpoint_and_resume_finishes(tmp_path):
     out = tmp_path / "run"
     process = _cli("--episodes", "100000", "--out", str(out), "--set", "checkpoint_every_s=1000")
     run = RunDir(out)
-    deadline = time.time() + 60
+    deadline = time.time() + 180  # a loaded machine takes long to import torch and PyBullet
     while time.time() < deadline and run.metrics_rows() < 3:
         time.sleep(0.2)
+    assert run.metrics_rows() >= 3, "the run wrote no 3 rows in 180 s, so SIGTERM would meet no handler"
     process.send_signal(signal.SIGTERM)
     stdout, stderr = process.communicate(timeout=60)
     assert process.returncode == 0, stderr

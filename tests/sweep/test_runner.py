@@ -28,6 +28,7 @@ def _rows(path):
         return list(csv.DictReader(handle))
 
 
+@pytest.mark.slow  # four local Ray sessions (a minute or more); make test-all runs it
 def test_smoke_sweep_with_a_failing_trial(tmp_path):
     spec = parse_sweep(SMOKE)
     result = run_sweep(spec, tmp_path / "sweep", cpus=2, fail_trials={"preset=comparative,seed=1"})
@@ -76,6 +77,7 @@ def test_trials_write_their_records_and_a_recorded_trial_is_not_run_again(tmp_pa
     assert (records / names[1] / "evaluation" / "gait.json").is_file()
 
 
+@pytest.mark.slow  # a sweep killed and resumed in subprocesses (a minute or more); make test-all runs it
 def test_killed_sweep_resumes_only_unfinished_trials(tmp_path):
     sweep_file = tmp_path / "s.toml"
     sweep_file.write_text(
