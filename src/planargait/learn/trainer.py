@@ -3,6 +3,8 @@
 The run folder is created only after the configuration and the environment
 have been checked, so bad input leaves nothing behind; a resumed run continues
 from its newest valid checkpoint with the same counters and random streams.
+With ``starts`` > 1 the run first trains its starts, each a run folder of its own in
+``RUN/starts/start-<k>``, and continues the one it keeps from that start's checkpoint.
 """
 
 from __future__ import annotations
