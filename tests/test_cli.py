@@ -158,3 +158,12 @@ def test_demo(tmp_path):
         for trial in ("walk1", "walk2"):
             assert {p.name for p in (tmp_path / "demo" / trial).iterdir()} == OUTPUTS
     assert {p.name for p in (tmp_path / "demo" / "human-walk1").iterdir()} == OUTPUTS
+
+
+def test_the_command_starts_without_torch_or_scipy_signal():
+    """Every command reads its config first; torch (about 3 s to import) comes only with training or a policy."""
+    probe = ("import sys, planargait.cli, planargait.learn.config; "
+             "print(sorted(m for m in ('torch', 'scipy.signal', 'pybullet') if m in sys.modules))")
+    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "[]"

@@ -28,7 +28,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.signal
 
 HEEL_MAX_S = 1.0 / 3.0
 TOE_MIN_S = 2.0 / 3.0
@@ -271,6 +270,8 @@ def _peaks(signal: np.ndarray, distance: int, min_prominence: float) -> np.ndarr
     span = float(np.nanmax(signal) - np.nanmin(signal))
     if span <= 0:
         return np.array([], dtype=int)
+    import scipy.signal  # here: importing scipy.signal takes about a second, and only marker data needs it
+
     peaks, _ = scipy.signal.find_peaks(signal, distance=distance, prominence=min_prominence * span)
     return peaks
 
