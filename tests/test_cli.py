@@ -161,8 +161,8 @@ def test_demo(tmp_path):
 
 
 def test_the_command_starts_without_torch_or_scipy_signal():
-    """Every command reads its config first; torch (about 3 s to import) comes only with training or a policy."""
-    probe = ("import sys, planargait.cli, planargait.learn.config; "
+    """Every command reads its input first; torch (about 3 s to import) comes only with training or a policy."""
+    probe = ("import sys, planargait.cli, planargait.learn.config, planargait.pipelines.analysis; "
              "print(sorted(m for m in ('torch', 'scipy.signal', 'pybullet') if m in sys.modules))")
     done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr

@@ -188,10 +188,9 @@ def train(
     exits cleanly; continue with --resume RUN_DIR.
     """
     from planargait.learn.config import PAPER_EPISODES, TrainConfig, apply_overrides, apply_values, load_config_file
-    from planargait.learn.runs import RunDir
-    from planargait.learn.trainer import train as run_training
-
     if resume is not None:
+        from planargait.learn.runs import RunDir
+
         settings = RunDir(resume).load_config()
         if config is not None:
             raise InputError("--config cannot be combined with --resume; the run keeps its config.toml")
@@ -203,6 +202,8 @@ def train(
     if paper_budget:
         settings.episodes = PAPER_EPISODES
     apply_overrides(settings, set_)
+    from planargait.learn.trainer import train as run_training  # torch, once the settings are known good
+
     result = run_training(settings, out=out, resume=resume)
     done = result.counters["episodes"] if settings.algo == "reinforce" else result.counters["env_steps"]
     unit = "episodes" if settings.algo == "reinforce" else "steps"
