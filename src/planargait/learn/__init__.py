@@ -8,7 +8,7 @@ The names load on first use, so that reading a config (``planargait.learn.config
 command does) does not import torch.
 """
 
-from importlib import import_module
+from planargait.lazy import lazy_exports
 
 _HOMES = {
     "PPOConfig": "config", "ReinforceConfig": "config", "SACConfig": "config", "TrainConfig": "config",
@@ -19,13 +19,4 @@ _HOMES = {
 __all__ = sorted(_HOMES)
 
 
-def __getattr__(name: str):
-    if name not in _HOMES:
-        raise AttributeError(f"module 'planargait.learn' has no attribute {name!r}")
-    value = getattr(import_module(f"planargait.learn.{_HOMES[name]}"), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted([*globals(), *_HOMES])
+__getattr__, __dir__ = lazy_exports(__name__, globals(), _HOMES)

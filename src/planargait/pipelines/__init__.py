@@ -5,7 +5,7 @@ The layer above :mod:`planargait.evaluate` (the numbers) and :mod:`planargait.re
 The names load on first use, so that ``analyze`` does not import torch.
 """
 
-from importlib import import_module
+from planargait.lazy import lazy_exports
 
 _HOMES = {"Analysis": "analysis", "analyze": "analysis", "resolve_input": "analysis", "DemoResult": "demo",
           "demo_walkers": "demo", "run_demo": "demo", "evaluate": "evaluation"}
@@ -13,13 +13,4 @@ _HOMES = {"Analysis": "analysis", "analyze": "analysis", "resolve_input": "analy
 __all__ = sorted(_HOMES)
 
 
-def __getattr__(name: str):
-    if name not in _HOMES:
-        raise AttributeError(f"module 'planargait.pipelines' has no attribute {name!r}")
-    value = getattr(import_module(f"planargait.pipelines.{_HOMES[name]}"), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted([*globals(), *_HOMES])
+__getattr__, __dir__ = lazy_exports(__name__, globals(), _HOMES)
