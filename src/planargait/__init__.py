@@ -10,13 +10,10 @@ analysis, NumPy/SciPy only) -> simulation -> learning -> :mod:`planargait.report
 __version__ = "0.3.0"
 
 
-def __getattr__(name: str):
-    # Lazy: importing planargait (or planargait.gait) must not import torch.
-    if name == "load_policy":
-        from planargait.learn.policy import load_policy
+from planargait.lazy import lazy_exports
 
-        return load_policy
-    raise AttributeError(f"module 'planargait' has no attribute {name!r}")
+# Lazy: importing planargait (or planargait.gait) must not import torch.
+__getattr__, __dir__ = lazy_exports(__name__, globals(), {"load_policy": "learn.policy"})
 
 
 def _register() -> None:
