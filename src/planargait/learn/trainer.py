@@ -110,13 +110,12 @@ def _keep_a_start(config: TrainConfig, run: RunDir, init, obs_dim: int, act_dim:
     ``start_distance_m`` forward, keep it (or the furthest) as the run's first checkpoint and metrics."""
     starts, kept = [], None
     for index in range(config.starts):
-        folder = RunDir(run.layout.start(index))
-        trained = _train_start(start_config(config, index), folder, config.start_steps, init, obs_dim, act_dim)
+        folder, start = RunDir(run.layout.start(index)), start_config(config, index)
+        trained = _train_start(start, folder, config.start_steps, init, obs_dim, act_dim)
         if isinstance(trained, TrainResult):
             return trained
         distance = start_distance_m(folder, config.start_steps)
-        starts.append({"start": index, "seed": start_config(config, index).seed,
-                       "env_steps": int(trained["counters"]["env_steps"]), "distance_m": distance})
+        starts.append({"start": index, "seed": start.seed, "env_steps": trained, "distance_m": distance})
         if config.start_distance_m and distance >= config.start_distance_m:
             kept = index
             break
@@ -124,8 +123,7 @@ def _keep_a_start(config: TrainConfig, run: RunDir, init, obs_dim: int, act_dim:
         kept = max(range(len(starts)), key=lambda i: starts[i]["distance_m"])
     chosen = RunDir(run.layout.start(kept))
     path, checkpoint = chosen.latest_checkpoint()
-    lines = chosen.metrics_path.read_text().splitlines(keepends=True)
-    atomic_write_text(run.metrics_path, "".join(lines[: checkpoint["metrics_rows"] + 1]))
+    atomic_write_text(run.metrics_path, chosen.metrics_path.read_text())  # cut to the checkpoint's rows on load
     atomic_write_text(run.layout.starts_summary, json.dumps({
         "kept": kept, "start_steps": config.start_steps, "start_distance_m": config.start_distance_m,
         "env_steps_dropped": sum(s["env_steps"] for s in starts if s["start"] != kept),
@@ -137,25 +135,23 @@ def _keep_a_start(config: TrainConfig, run: RunDir, init, obs_dim: int, act_dim:
 
 
 def _train_start(config: TrainConfig, folder: RunDir, start_steps: int, init, obs_dim: int,
-                 act_dim: int) -> dict | TrainResult:
-    """The last checkpoint of a start trained to ``start_steps`` (resumed, or begun again if it has none),
-    or the result of a session stopped before."""
+                 act_dim: int) -> int | TrainResult:
+    """The env steps of a start trained to ``start_steps`` (resumed, or begun again if it has no
+    checkpoint), or the result of a session stopped before."""
     checkpoint = None
     if folder.is_run():
         found = folder.latest_checkpoint()
         if found is None:
             shutil.rmtree(folder.path)
         elif found[1]["counters"]["env_steps"] >= start_steps:
-            return found[1]
+            return int(found[1]["counters"]["env_steps"])
         else:
             checkpoint = found[1]
     if checkpoint is None:
         folder.create(config)
     result = _train_learner(config, folder, checkpoint, init if checkpoint is None else None, obs_dim, act_dim,
                             stop_at_steps=start_steps)
-    if not result.finished:
-        return result
-    return folder.latest_checkpoint()[1]
+    return int(result.counters["env_steps"]) if result.finished else result
 
 
 def make_learner(config: TrainConfig, obs_dim: int, act_dim: int, init=None,
