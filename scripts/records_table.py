@@ -70,8 +70,9 @@ def _milestones(metrics: dict[str, np.ndarray] | None) -> str:
     cell = f"{opened[-1] / 1e6:.2f}M / {first}" if opened.size else f"shut / {first}"
     starts = metrics.get("starts")
     if starts:
-        distances = ", ".join("n/a" if s["distance_m"] is None else f"{s['distance_m']:.1f}" for s in starts["starts"])
-        cell = f"start {starts['kept']} kept ({distances} m at {starts['start_steps'] / 1e6:.2f}M), {cell}"
+        key, unit, digits = ("speed_mps", "m/s", 2) if starts.get("start_speed_mps") else ("distance_m", "m", 1)
+        values = ", ".join("n/a" if s[key] is None else f"{s[key]:.{digits}f}" for s in starts["starts"])
+        cell = f"start {starts['kept']} kept ({values} {unit} at {starts['start_steps'] / 1e6:.2f}M), {cell}"
     stand = metrics.get("stand_step")  # scales_until_stand's end, where a run has one
     if stand is None or not np.isfinite(stand).any():
         return cell

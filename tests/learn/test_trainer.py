@@ -1,6 +1,8 @@
 """Smoke runs of every learner on tiny budgets, resume, load_policy and the train command."""
 
 import csv
+import json
+import math
 import signal
 import subprocess
 import sys
@@ -602,15 +604,17 @@ def _starts_config(*extra):
 def test_starts_keep_the_furthest_and_train_it_on_from_its_checkpoint(tmp_path):
     import json
 
-    from planargait.learn.trainer import start_distance_m
+    from planargait.learn.trainer import start_travel
 
-    result = train(_starts_config(), out=tmp_path / "run")
+    config = _starts_config()
+    result = train(config, out=tmp_path / "run")
     summary = json.loads(result.run.layout.starts_summary.read_text())
     starts = [RunDir(result.run.layout.start(i)) for i in range(3)]
-    distances = [start_distance_m(start, 1024) for start in starts]
-    assert [s["distance_m"] for s in summary["starts"]] == pytest.approx(distances)
+    travels = [start_travel(start, 1024, config.env.control_dt) for start in starts]
+    assert [v for s in summary["starts"] for v in (s["distance_m"], s["speed_mps"])] == pytest.approx(
+        [v for travel in travels for v in travel])
     kept = summary["kept"]
-    assert kept == int(np.argmax(distances)) and summary["env_steps_dropped"] == 2 * 1024
+    assert kept == int(np.argmax([d for d, _ in travels])) and summary["env_steps_dropped"] == 2 * 1024
     assert summary["starts"][0]["seed"] == 0 and len({s["seed"] for s in summary["starts"]}) == 3
     assert all(read_checkpoint(s.checkpoints()[-1])["counters"]["env_steps"] == 1024 for s in starts)
     rows, kept_rows = _rows(result.run), _rows(starts[kept])
@@ -619,10 +623,36 @@ def test_starts_keep_the_furthest_and_train_it_on_from_its_checkpoint(tmp_path):
     assert all(np.isfinite(float(r["episode_distance_m"])) for r in rows)
 
 
+def test_start_travel_is_the_mean_distance_and_speed_of_the_last_tenth(tmp_path):
+    from planargait.learn.trainer import start_travel
+
+    run = RunDir(tmp_path)
+    run.metrics_path.write_text("env_steps,episode_length,episode_distance_m\n"
+                                "800,100,50.0\n"  # before the last tenth: left out
+                                "950,100,1.0\n960,,\n1000,200,3.0\n")
+    distance, speed = start_travel(run, 1000, 0.01)
+    assert distance == pytest.approx(2.0) and speed == pytest.approx((1.0 / 1.0 + 3.0 / 2.0) / 2)
+    run.metrics_path.write_text("env_steps,episode_length,episode_distance_m\n950,,\n")
+    assert start_travel(run, 1000, 0.01) == (-math.inf, -math.inf)
+
+
+@pytest.mark.parametrize("speeds, kept", [([0.2, 0.9, 0.1], 1), ([0.2, 0.5, 0.3], 1)])
+def test_a_start_is_kept_on_its_speed_or_the_fastest(tmp_path, monkeypatch, speeds, kept):
+    from planargait.learn import trainer
+
+    travels = iter([(9.0, speeds[0]), (1.0, speeds[1]), (9.0, speeds[2])])
+    monkeypatch.setattr(trainer, "start_travel", lambda run, steps, dt: next(travels))
+    result = train(_starts_config("start_speed_mps=0.8"), out=tmp_path / "run")
+    summary = json.loads(result.run.layout.starts_summary.read_text())
+    assert summary["kept"] == kept and summary["start_speed_mps"] == 0.8
+    assert [s["speed_mps"] for s in summary["starts"]] == speeds[: len(summary["starts"])]
+    assert len(summary["starts"]) == (2 if max(speeds) >= 0.8 else 3)
+
+
 def test_a_start_that_goes_far_enough_is_kept_at_once(tmp_path, monkeypatch):
     from planargait.learn import trainer
 
-    monkeypatch.setattr(trainer, "start_distance_m", lambda run, steps: 5.0)
+    monkeypatch.setattr(trainer, "start_travel", lambda run, steps, dt: (5.0, 0.1))
     result = train(_starts_config("start_distance_m=1.0"), out=tmp_path / "run")
     assert not result.run.layout.start(1).exists() and result.counters["env_steps"] == 2048
     assert '"kept": 0' in result.run.layout.starts_summary.read_text()
@@ -640,7 +670,7 @@ def test_starts_resume_after_a_stop_between_them(tmp_path):
     again = train(_starts_config(), resume=resumed.run.path)
     assert again.counters == straight.counters
     assert again.run.layout.starts_summary.read_text() == straight.run.layout.starts_summary.read_text()
-    for bad in (["start_steps=0"], ["start_steps=2048"], ["start_distance_m=-1"]):
+    for bad in (["start_steps=0"], ["start_steps=2048"], ["start_distance_m=-1"], ["start_speed_mps=-0.5"]):
         with pytest.raises(InputError, match="starts must be >= 1"):
             _starts_config(*bad)
     with pytest.raises(InputError, match="starts must be >= 1"):

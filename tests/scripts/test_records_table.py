@@ -11,3 +11,7 @@ def test_milestones_name_the_gate_the_first_full_episode_and_the_kept_start(load
     metrics["starts"] = {"kept": 1, "start_steps": 350_000,
                          "starts": [{"distance_m": 0.81}, {"distance_m": 6.94}]}
     assert script._milestones(metrics) == "start 1 kept (0.8, 6.9 m at 0.35M), 0.28M / 0.30M"
+    metrics["starts"] = {"kept": 2, "start_steps": 800_000, "start_speed_mps": 0.72,
+                         "starts": [{"distance_m": 3.0, "speed_mps": 0.504}, {"distance_m": 9.0, "speed_mps": 0.67},
+                                    {"distance_m": None, "speed_mps": None}]}
+    assert script._milestones(metrics) == "start 2 kept (0.50, 0.67, n/a m/s at 0.80M), 0.28M / 0.30M"

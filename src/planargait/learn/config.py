@@ -198,6 +198,10 @@ class TrainConfig:
     start_distance_m: float = _f(0.0, "ppo/sac, with starts > 1: the mean forward distance (m) of a start's training "
                                       "episodes over its last tenth that keeps it at once (0: every start runs, "
                                       "the furthest is kept)")
+    start_speed_mps: float = _f(0.0, "ppo/sac, with starts > 1: the mean forward speed (m/s) of a start's training "
+                                     "episodes over its last tenth (the torso's x at the end over the episode's "
+                                     "time) that keeps it at once, with start_distance_m met too; if no start "
+                                     "does, the fastest is kept (0: distance alone)")
     assist_steps: int = _f(0, "ppo/sac: env steps over which env.assist_pitch_gains' torque on the torso falls "
                               "linearly from full to none (0: no assistance). It is full until the ramp starts (at "
                               "ramp_after_episode_length's gate, if any), then falls: the walker learns to step "
@@ -262,10 +266,11 @@ class TrainConfig:
                              f"{tuple(self.env.assist_pitch_gains)}, algo = {self.algo}")
         if self.starts < 1 or (self.starts > 1 and not (
                 self.algo != "reinforce" and 0 < self.start_steps < self.steps
-                and math.isfinite(self.start_distance_m) and self.start_distance_m >= 0.0)):
-            raise InputError("starts must be >= 1, and starts > 1 needs algo ppo or sac, 0 < start_steps < steps and "
-                             f"start_distance_m >= 0, got starts = {self.starts}, algo = {self.algo}, start_steps = "
-                             f"{self.start_steps}, steps = {self.steps}, start_distance_m = {self.start_distance_m}")
+                and all(math.isfinite(v) and v >= 0.0 for v in (self.start_distance_m, self.start_speed_mps)))):
+            raise InputError("starts must be >= 1, and starts > 1 needs algo ppo or sac, 0 < start_steps < steps, "
+                             f"start_distance_m >= 0 and start_speed_mps >= 0, got starts = {self.starts}, algo = "
+                             f"{self.algo}, start_steps = {self.start_steps}, steps = {self.steps}, start_distance_m = "
+                             f"{self.start_distance_m}, start_speed_mps = {self.start_speed_mps}")
         for name, minimum in (("episodes", 1), ("steps", 1), ("envs", 1), ("keep_checkpoints", 1),
                               ("log_every_steps", 1), ("torch_threads", 1), ("update_threads", 0)):
             if getattr(self, name) < minimum:

@@ -92,42 +92,51 @@ def start_config(config: TrainConfig, index: int) -> TrainConfig:
     start = copy.deepcopy(config)
     if index:
         start.seed = int(np.random.SeedSequence([config.seed, index]).generate_state(1)[0] >> 1)
-    start.starts, start.start_steps, start.start_distance_m = 1, 0, 0.0
+    start.starts, start.start_steps, start.start_distance_m, start.start_speed_mps = 1, 0, 0.0, 0.0
     return start
 
 
-def start_distance_m(run: RunDir, start_steps: int) -> float:
-    """The mean forward distance of a start's training episodes over its last tenth of ``start_steps``
-    (-inf without a finished episode there)."""
+def start_travel(run: RunDir, start_steps: int, control_dt: float) -> tuple[float, float]:
+    """The mean forward distance (m) and speed (m/s: the distance over the episode's time) of a start's
+    training episodes over its last tenth of ``start_steps`` (-inf, -inf without a finished episode there)."""
     with open(run.metrics_path, newline="") as handle:
-        values = [float(row["episode_distance_m"]) for row in csv.DictReader(handle)
-                  if row.get("episode_distance_m") and float(row["env_steps"]) > 0.9 * start_steps]
-    return float(np.mean(values)) if values else -math.inf
+        rows = [(float(row["episode_distance_m"]), float(row["episode_length"])) for row in csv.DictReader(handle)
+                if row.get("episode_distance_m") and float(row["env_steps"]) > 0.9 * start_steps]
+    if not rows:
+        return -math.inf, -math.inf
+    distances, lengths = np.array(rows).T
+    return float(np.mean(distances)), float(np.mean(distances / (lengths * control_dt)))
 
 
 def _keep_a_start(config: TrainConfig, run: RunDir, init, obs_dim: int, act_dim: int) -> dict | TrainResult:
     """Train the starts one after another (each resumable in ``starts/start-<k>``) until one goes
-    ``start_distance_m`` forward, keep it (or the furthest) as the run's first checkpoint and metrics."""
+    ``start_distance_m`` forward at ``start_speed_mps``, keep it (or the furthest, or with a speed set the
+    fastest) as the run's first checkpoint and metrics."""
     starts, kept = [], None
+    by_speed = config.start_speed_mps > 0.0
     for index in range(config.starts):
         folder, start = RunDir(run.layout.start(index)), start_config(config, index)
         trained = _train_start(start, folder, config.start_steps, init, obs_dim, act_dim)
         if isinstance(trained, TrainResult):
             return trained
-        distance = start_distance_m(folder, config.start_steps)
-        starts.append({"start": index, "seed": start.seed, "env_steps": trained, "distance_m": distance})
-        if config.start_distance_m and distance >= config.start_distance_m:
+        distance, speed = start_travel(folder, config.start_steps, config.env.control_dt)
+        starts.append({"start": index, "seed": start.seed, "env_steps": trained, "distance_m": distance,
+                       "speed_mps": speed})
+        if ((config.start_distance_m or by_speed) and distance >= config.start_distance_m
+                and speed >= config.start_speed_mps):
             kept = index
             break
     if kept is None:
-        kept = max(range(len(starts)), key=lambda i: starts[i]["distance_m"])
+        kept = max(range(len(starts)), key=lambda i: starts[i]["speed_mps" if by_speed else "distance_m"])
     chosen = RunDir(run.layout.start(kept))
     path, checkpoint = chosen.latest_checkpoint()
     atomic_write_text(run.metrics_path, chosen.metrics_path.read_text())  # cut to the checkpoint's rows on load
     atomic_write_text(run.layout.starts_summary, json.dumps({
         "kept": kept, "start_steps": config.start_steps, "start_distance_m": config.start_distance_m,
+        "start_speed_mps": config.start_speed_mps,
         "env_steps_dropped": sum(s["env_steps"] for s in starts if s["start"] != kept),
-        "starts": [{**s, "distance_m": s["distance_m"] if math.isfinite(s["distance_m"]) else None} for s in starts],
+        "starts": [{k: (v if math.isfinite(v) else None) if isinstance(v, float) else v for k, v in s.items()}
+                   for s in starts],
     }, indent=2) + "\n")
     # Last: a checkpoint in the run marks the choice made, and a resume continues from it.
     atomic_write_bytes(run.checkpoints_path / path.name, path.read_bytes())
@@ -196,7 +205,8 @@ def default_run_dir(config: TrainConfig) -> Path:
 
 
 def _resume_checkpoint(run: RunDir, stored: TrainConfig, config: TrainConfig) -> dict | None:
-    for name in ("algo", "preset", "seed", "reward_weights", "env", "starts", "start_steps", "start_distance_m"):
+    for name in ("algo", "preset", "seed", "reward_weights", "env", "starts", "start_steps", "start_distance_m",
+                 "start_speed_mps"):
         if getattr(stored, name) != getattr(config, name):
             raise InputError(
                 f"--resume {run.path}: {name} is {getattr(stored, name)!r} in the run, not {getattr(config, name)!r}; "
