@@ -1,4 +1,5 @@
-"""End-to-end tests of the planargait command, in a subprocess as a user runs it."""
+"""End-to-end tests of the planargait command: in a subprocess as a user runs it, and its error paths
+in-process (the same ``main``, without a Python start-up per case)."""
 
 import json
 import os
@@ -21,6 +22,18 @@ def run(*args, cwd=None):
     return subprocess.run(
         [sys.executable, "-m", "planargait.cli", *args], capture_output=True, text=True, cwd=cwd, timeout=120, env=env
     )
+
+
+def run_in_process(*args, capsys, monkeypatch):
+    """``main(args)`` as ``run`` gives it: the exit code and what it printed (stdout, stderr)."""
+    from planargait.cli import main
+
+    monkeypatch.setenv("COLUMNS", "80")
+    capsys.readouterr()
+    with pytest.raises(SystemExit) as stopped:
+        main(list(args))
+    out, err = capsys.readouterr()
+    return subprocess.CompletedProcess(args, stopped.value.code, out, err)
 
 
 def test_analyze_bundled_trial(tmp_path):
@@ -94,10 +107,13 @@ def _bad_inputs(tmp_path):
     ["missing file", "unknown extension", "not a c3d", "trc without the markers", "not an npz", "standing still",
      "too few samples", "all NaN", "unknown bundled trial"],
 )
-def test_bad_input_one_line_exit_2_no_output(tmp_path, case):
+def test_bad_input_one_line_exit_2_no_output(tmp_path, case, capsys, monkeypatch):
     path, message = _bad_inputs(tmp_path)[case]
     out = tmp_path / "out"
-    result = run("analyze", path, "--out", str(out))
+    if case == "missing file":  # one case as a user meets it, the others in-process
+        result = run("analyze", path, "--out", str(out))
+    else:
+        result = run_in_process("analyze", path, "--out", str(out), capsys=capsys, monkeypatch=monkeypatch)
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and message in lines[0] and "Traceback" not in result.stderr
@@ -105,16 +121,18 @@ def test_bad_input_one_line_exit_2_no_output(tmp_path, case):
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".out")]
 
 
-def test_fewer_samples_than_a_plane_needs(tmp_path):
+def test_fewer_samples_than_a_plane_needs(tmp_path, capsys, monkeypatch):
     path, _ = _bad_inputs(tmp_path)["too few samples"]
-    result = run("analyze", path, "--whole", "--out", str(tmp_path / "out"))
+    result = run_in_process("analyze", path, "--whole", "--out", str(tmp_path / "out"), capsys=capsys,
+                            monkeypatch=monkeypatch)
     assert result.returncode == 2 and "at least 3 samples" in result.stderr
     assert not (tmp_path / "out").exists()
 
 
-def test_standing_still_whole_record_is_zero_variance(tmp_path):
+def test_standing_still_whole_record_is_zero_variance(tmp_path, capsys, monkeypatch):
     path, _ = _bad_inputs(tmp_path)["standing still"]
-    result = run("analyze", path, "--whole", "--out", str(tmp_path / "out"))
+    result = run_in_process("analyze", path, "--whole", "--out", str(tmp_path / "out"), capsys=capsys,
+                            monkeypatch=monkeypatch)
     assert result.returncode == 2 and "zero variance" in result.stderr
 
 
@@ -129,8 +147,8 @@ def test_standing_still_whole_record_is_zero_variance(tmp_path):
         (["frobnicate"], "No such command"),
     ],
 )
-def test_usage_errors_are_one_line(args, message):
-    result = run(*args)
+def test_usage_errors_are_one_line(args, message, capsys, monkeypatch):
+    result = run(*args) if args == ["frobnicate"] else run_in_process(*args, capsys=capsys, monkeypatch=monkeypatch)
     assert result.returncode == 2
     assert len(result.stderr.strip().splitlines()) == 1 and message in result.stderr
 

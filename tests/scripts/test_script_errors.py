@@ -1,5 +1,6 @@
 """The scripts under scripts/ report bad input as the command line does: one line, exit 2, nothing written."""
 
+import runpy
 import subprocess
 import sys
 from pathlib import Path
@@ -22,11 +23,18 @@ SCRIPTS = Path(__file__).resolve().parents[2] / "scripts"
     ("validate_checkpoints.py", ["{missing}", "--targets", "fast"], "no such set of targets"),
     ("select_checkpoint.py", ["{missing}", "{missing}/ckpt.safetensors", "{tmp}/out"], "cannot be read"),
 ])
-def test_a_script_given_a_missing_input_says_so_in_one_line(tmp_path, script, args, message):
+def test_a_script_given_a_missing_input_says_so_in_one_line(tmp_path, script, args, message, capsys, monkeypatch):
     args = [a.format(missing=tmp_path / "missing", tmp=tmp_path) for a in args]
-    result = subprocess.run([sys.executable, str(SCRIPTS / script), *args], capture_output=True, text=True)
-    assert result.returncode == 2
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and message in lines[0] and "Traceback" not in result.stderr
+    if script == "record_run.py":  # one script as a user meets it, the others run in-process as __main__
+        result = subprocess.run([sys.executable, str(SCRIPTS / script), *args], capture_output=True, text=True)
+        code, stderr = result.returncode, result.stderr
+    else:
+        monkeypatch.setattr(sys, "argv", [str(SCRIPTS / script), *args])
+        with pytest.raises(SystemExit) as stopped:
+            runpy.run_path(str(SCRIPTS / script), run_name="__main__")
+        code, stderr = stopped.value.code, capsys.readouterr().err
+    assert code == 2
+    lines = stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0] and "Traceback" not in stderr
     assert not (SCRIPTS.parent / "results" / "records" / "no-such-record-test").exists()
     assert list(tmp_path.iterdir()) == []
