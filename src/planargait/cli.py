@@ -201,7 +201,7 @@ def train(
     apply_values(settings, {name: value for name, value in flags.items() if value is not None}, "the command line")
     if paper_budget:
         settings.episodes = PAPER_EPISODES
-    apply_overrides(settings, set_)
+    settings = apply_overrides(settings, set_)
     from planargait.learn.trainer import train as run_training  # torch, once the settings are known good
 
     result = run_training(settings, out=out, resume=resume)

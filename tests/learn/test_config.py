@@ -168,3 +168,12 @@ SHIPPED_CONFIGS = sorted((Path(__file__).resolve().parents[2] / "configs").glob(
 @pytest.mark.parametrize("path", SHIPPED_CONFIGS, ids=[p.name for p in SHIPPED_CONFIGS])
 def test_every_shipped_config_loads(path):
     assert SHIPPED_CONFIGS and load_config_file(path).validate()
+
+
+def test_overrides_leave_the_given_config_as_it_was():
+    config = TrainConfig()
+    changed = apply_overrides(config, ["seed=7", "ppo.gamma=0.9"])
+    assert (changed.seed, changed.ppo.gamma) == (7, 0.9) and (config.seed, config.ppo.gamma) == (0, TrainConfig().ppo.gamma)
+    with pytest.raises(InputError):
+        apply_overrides(config, ["seed=3", "ppo.nope=1"])
+    assert config.seed == 0

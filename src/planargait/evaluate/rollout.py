@@ -8,7 +8,6 @@ Everything is staged in a hidden folder and moved into place at the end.
 
 from __future__ import annotations
 
-import copy
 import csv
 import dataclasses
 import io
@@ -70,7 +69,7 @@ def evaluation_config(policy: LoadedPolicy, preset: str | None, backend: str | N
             raise InputError(f"--set {item!r}: an evaluation changes only env.* and reward_weights.* settings "
                              "(the policy was trained with the rest); e.g. --set env.clock_coupling=0.3")
     if overrides:
-        config = apply_overrides(copy.deepcopy(config), list(overrides))
+        config = apply_overrides(config, list(overrides))
     return config.validate()
 
 

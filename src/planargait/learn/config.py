@@ -12,6 +12,7 @@ parameterised; the defaults chosen here are documented field by field.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 import tomllib
@@ -377,7 +378,9 @@ def merge_tables(base: dict[str, Any], update: dict[str, Any]) -> dict[str, Any]
 
 
 def apply_overrides(config: TrainConfig, items: list[str]) -> TrainConfig:
-    """Apply ``key=value`` strings (dotted keys; values parsed as TOML, else as text)."""
+    """A copy of ``config`` with ``key=value`` strings applied (dotted keys; values parsed as TOML, else as
+    text), validated; ``config`` itself is left as it was, also when an item is refused."""
+    config = copy.deepcopy(config)
     for item in items:
         key, sep, raw = item.partition("=")
         key = key.strip()

@@ -178,12 +178,11 @@ def _set_dotted(table: dict[str, Any], key: str, value: Any) -> None:
 
 
 def _trial_config(base: TrainConfig, params: dict[str, Any], source: str) -> TrainConfig:
-    config = copy.deepcopy(base)
     items = []
     for key, value in params.items():
         items.append(f"{key}={_toml_literal(value)}")
     try:
-        return apply_overrides(config, items)
+        return apply_overrides(base, items)
     except InputError as error:
         raise InputError(f"{source}: in the grid: {error}") from None
 
