@@ -569,6 +569,34 @@ def test_heel_rock_charges_a_stance_on_the_heel_after_loading():
     assert term(_step_input(9, contact=(True, True), s_max=(heel, heel))) == 0.0
 
 
+def test_late_heel_off_charges_a_trailing_foot_still_flat_at_the_other_touchdown():
+    import dataclasses
+
+    from planargait.errors import InputError
+    from planargait.gait.events import LegEvent
+    from planargait.sim.config import WalkerConfig
+    from planargait.sim.reward_terms import LateHeelOff
+
+    term = LateHeelOff(4.0, WalkerConfig(heel_off_max_deg=80.0), "rad")
+
+    def step(index, right_foot_deg, right_contact=True, events=()):
+        elevation = np.array([[0.0, 0.0, 100.0], [0.0, 0.0, right_foot_deg]])
+        return dataclasses.replace(_step_input(index, events, contact=(False, right_contact)), elevation_deg=elevation)
+
+    land_left = LegEvent(0, "touchdown", "heel", 2, 0.0, 0.1)  # confirmed 2 steps after it happened
+    assert [term(step(0, 90.0)), term(step(1, 88.0))] == [0.0, 0.0]
+    # The left heel struck at step 1, when the right foot was at 88 deg: 8 of 10 deg past the free 80.
+    assert term(step(2, 70.0)) == 0.0 and term(step(3, 60.0, events=[land_left])) == pytest.approx(-4.0 * 0.8)
+    assert term(step(4, 95.0, events=[LegEvent(0, "touchdown", "heel", 0, 0.0, 0.1)])) == -4.0  # capped at w
+    assert term(step(5, 95.0, right_contact=False, events=[LegEvent(0, "touchdown", "heel", 0, 0.0, 0.1)])) == 0.0
+    assert term(step(6, 75.0, events=[LegEvent(0, "touchdown", "toe", 0, 0.8, 1.0)])) == 0.0  # heel up: free
+    assert term(step(7, 90.0, events=[LegEvent(1, "touchdown", "heel", 0, 0.0, 0.1)])) == 0.0  # left foot swings
+    term.reset()
+    assert term(step(0, 90.0, events=[LegEvent(0, "touchdown", "heel", 5, 0.0, 0.1)])) == -4.0  # oldest kept
+    with pytest.raises(InputError, match="heel_off_max_deg"):
+        WalkerConfig(heel_off_max_deg=0.0)
+
+
 @pytest.mark.parametrize("ankle_deg, thigh_deg, expected", [
     ((0.0, 0.0), (0.0, 0.0), (0.0, 0.0)),            # inside both free ranges
     ((-35.0, 0.0), (35.0, 0.0), (-0.5, -0.5)),       # one leg 10 deg past each range: half of w / 2 legs

@@ -95,6 +95,9 @@ class WalkerConfig:
     pv3_free_percent: float = _f(2.0, "the PV3 of one cycle (heel strike to heel strike) that pv3_excess leaves "
                                       "free, percent; past it the penalty grows linearly to w at 5 points more "
                                       "(issue 6's target: 2.9; humanlike-ppo: 1.1)")
+    heel_off_max_deg: float = _f(80.0, "the elevation of the trailing foot at the other leg's touchdown that "
+                                       "late_heel_off leaves free, deg (90: flat, less: heel up; the bundled "
+                                       "human trials: 70-80 at the six other heel strikes)")
     thigh_free_deg: tuple = _f((-20.0, 25.0), "the thigh elevation range that thigh_range leaves free, deg (the "
                                               "bundled human trials: -15 to 20)")
     gait_clock_spm: float | None = _f(None, "none (the paper's 22 observations), or the cadence of a gait clock, "
@@ -169,6 +172,9 @@ class WalkerConfig:
                              f"{self.knee_loading_free_deg!r}")
         if not (math.isfinite(self.loading_s) and self.loading_s > 0):
             raise InputError(f"loading_s must be a positive number of seconds, got {self.loading_s!r}")
+        if not 0.0 < self.heel_off_max_deg < 180.0:
+            raise InputError(f"heel_off_max_deg must lie in (0, 180) deg (90: a flat foot), got "
+                             f"{self.heel_off_max_deg!r}")
         for name in ("ankle_free_deg", "thigh_free_deg"):
             value = getattr(self, name)
             if len(value) != 2 or not value[0] < value[1]:

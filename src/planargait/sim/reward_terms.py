@@ -10,6 +10,7 @@ is ``info["reward_<name>"]``.
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
@@ -401,6 +402,34 @@ class HeelRock(TermCompute):
             on_heel_alone = step.contact[leg] and step.contact_s_max[leg] <= HEEL_MAX_S
             rocking += int(on_heel_alone and contact_steps[leg] > self.free_steps)
         return -self.weight * rocking
+
+
+class LateHeelOff(TermCompute):
+    """Per touchdown, the other foot if it is still flat on the ground: a human's trailing heel has
+    risen before the leading heel strikes (heel off at about 30-40 % of the cycle, the other heel
+    strike at 50 %, the foot then pitched 10-20 deg toe down in the bundled trials), where a walker
+    that keeps it flat rolls over a dorsiflexed ankle and pushes off late."""
+
+    def __init__(self, weight: float, config: WalkerConfig, planar_unit: str) -> None:
+        super().__init__(weight, config, planar_unit)
+        self.max_deg = float(config.heel_off_max_deg)
+        self.reset()
+
+    def reset(self) -> None:
+        # Events are confirmed a few steps after they happen: the feet as they were then.
+        self.history: deque[tuple[np.ndarray, tuple[bool, ...]]] = deque(maxlen=32)
+
+    def __call__(self, step: StepInput) -> float:
+        self.history.append((np.array(step.elevation_deg[:, 2], dtype=float), tuple(step.contact)))
+        total = 0.0
+        for event in step.events:
+            if event.kind != "touchdown":
+                continue
+            foot_deg, contact = self.history[-1 - min(event.delay_steps, len(self.history) - 1)]
+            other = 1 - event.leg
+            if contact[other]:
+                total -= self.weight * min(1.0, max(0.0, float(foot_deg[other]) - self.max_deg) / 10.0)
+        return total
 
 
 class ActionRate(TermCompute):

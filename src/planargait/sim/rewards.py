@@ -101,6 +101,9 @@ TERMS: tuple[RewardTerm, ...] = (
                                  "has touched for longer than loading_s: a stance on the heel, toe up", t.HeelRock),
     RewardTerm("action_rate", 1.0, "-w x mean over joints of ((a_t - a_{t-1}) / 2)^2, a the clipped policy action "
                                    "(in pd mode the targets'); 0 on an episode's first step", t.ActionRate),
+    RewardTerm("late_heel_off", 5.0, "per touchdown: -w x min(1, max(0, foot - heel_off_max_deg) / 10) for the "
+                                     "other leg's foot if it is in raw contact, its elevation (deg, 90 flat) at "
+                                     "that touchdown: a trailing heel still down", t.LateHeelOff),
     RewardTerm("fall", 25.0, "-w once, on the first step that is not healthy (the alive test; with "
                               "terminate_when_unhealthy the episode ends there)", t.Fall),
 )
