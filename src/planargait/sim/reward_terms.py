@@ -417,10 +417,11 @@ class LateHeelOff(TermCompute):
 
     def reset(self) -> None:
         # Events are confirmed a few steps after they happen: the feet as they were then.
-        self.history: deque[tuple[np.ndarray, tuple[bool, ...]]] = deque(maxlen=32)
+        self.history: deque[tuple[tuple[float, float], tuple[bool, ...]]] = deque(maxlen=32)
 
     def __call__(self, step: StepInput) -> float:
-        self.history.append((np.array(step.elevation_deg[:, 2], dtype=float), tuple(step.contact)))
+        elevation = step.elevation_deg
+        self.history.append(((float(elevation[0, 2]), float(elevation[1, 2])), tuple(step.contact)))
         total = 0.0
         for event in step.events:
             if event.kind != "touchdown":
@@ -428,7 +429,7 @@ class LateHeelOff(TermCompute):
             foot_deg, contact = self.history[-1 - min(event.delay_steps, len(self.history) - 1)]
             other = 1 - event.leg
             if contact[other]:
-                total -= self.weight * min(1.0, max(0.0, float(foot_deg[other]) - self.max_deg) / 10.0)
+                total -= self.weight * min(1.0, max(0.0, foot_deg[other] - self.max_deg) / 10.0)
         return total
 
 
