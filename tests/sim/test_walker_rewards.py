@@ -616,6 +616,24 @@ def test_ankle_and_thigh_range_charge_the_excess_past_the_free_range(ankle_deg, 
     assert (ankle(step), thigh(step)) == pytest.approx(expected, abs=1e-12)
 
 
+@pytest.mark.parametrize("contact, expected", [
+    ((False, False), -1.5),  # left 10 deg past 5 (0.5), right 40 past -30 (capped at 1): w x 1.5 / 2 legs
+    ((True, False), -1.0),    # the left foot on the ground is free
+    ((True, True), 0.0),
+])
+def test_swing_ankle_charges_only_a_foot_off_the_ground(contact, expected):
+    import dataclasses
+
+    from planargait.sim.config import WalkerConfig
+    from planargait.sim.reward_terms import SwingAnkle
+
+    term = SwingAnkle(2.0, WalkerConfig(swing_ankle_free_deg=(-30.0, 5.0)), "rad")
+    ankle_deg, shank_deg = (15.0, -70.0), (-30.0, 10.0)
+    elevation = np.array([[0.0, shank_deg[leg], shank_deg[leg] + 90.0 + ankle_deg[leg]] for leg in (0, 1)])
+    step = dataclasses.replace(_step_input(0, contact=contact), elevation_deg=elevation)
+    assert term(step) == pytest.approx(expected, abs=1e-12)
+
+
 def test_ankle_range_in_the_env_reads_the_posed_ankle(make_walker):
     env = make_walker(reward="proposed", reward_weights={"ankle_range": 2.0}, ankle_free_deg=(-25.0, 10.0))
     env.reset(options={"qpos": robot.pose_qpos(ankle_deg=(-40.0, 0.0), clearance_m=0.3)})
@@ -627,7 +645,7 @@ def test_ankle_range_in_the_env_reads_the_posed_ankle(make_walker):
     assert reward == pytest.approx(_terms(info).sum(), abs=1e-12)
 
 
-@pytest.mark.parametrize("field", ["ankle_free_deg", "thigh_free_deg"])
+@pytest.mark.parametrize("field", ["ankle_free_deg", "swing_ankle_free_deg", "thigh_free_deg"])
 def test_a_free_range_must_be_low_then_high(field):
     from planargait.errors import InputError
     from planargait.sim.config import WalkerConfig
@@ -774,6 +792,44 @@ def test_fall_charges_the_first_unhealthy_step_once(make_walker, terminate):
         assert falls.count(-50.0) == 1 and set(falls) == {0.0, -50.0}
         assert differences == pytest.approx([-50.0 if i == fell_at else 0.0 for i in range(len(falls))], abs=1e-9)
         assert terminate == (fell_at == len(falls) - 1)
+
+
+@pytest.mark.parametrize("knee_weight, charged", [(0.0, False), (400.0, True)])
+def test_fall_escape_charges_a_negative_mean_reward_over_the_discounted_steps_it_ends(make_walker, knee_weight,
+                                                                                       charged):
+    from planargait.errors import InputError
+    from planargait.sim.config import WalkerConfig
+
+    weights = {"fall": 25.0, "knee_range": knee_weight}
+    plain = make_walker(reward="humanlike", reward_weights=weights, action_mode="pd", knee_free_deg=0.0)
+    escaped = make_walker(reward="humanlike", reward_weights=weights, action_mode="pd", knee_free_deg=0.0,
+                          fall_escape_gamma=0.9)
+    for _ in range(2):  # a reset forgets the last episode's rewards
+        for env in (plain, escaped):
+            env.reset(seed=0)
+        rewards, differences = [], []
+        for _ in range(300):
+            _, plain_reward, terminated, _, info = plain.step(np.zeros(6))
+            _, reward, _, _, escaped_info = escaped.step(np.zeros(6))
+            rewards.append(plain_reward - info["reward_fall"])
+            differences.append(reward - plain_reward)
+            if terminated:
+                break
+        assert terminated and 20 < len(rewards) < 300  # a zero action falls (reset seed 0: 106 steps)
+        mean = np.mean(rewards[:-1])
+        assert (mean < -0.1) if charged else (mean > 0.1)  # the knee's charge outweighs the pay, or not
+        expected = min(0.0, mean) * 0.9 / 0.1
+        assert differences[-1] == pytest.approx(expected, rel=1e-9, abs=1e-12)
+        assert escaped_info["reward_fall"] == pytest.approx(-25.0 + expected, rel=1e-9)
+        assert differences[:-1] == pytest.approx([0.0] * (len(rewards) - 1), abs=1e-9)
+
+    lying = robot.pose_qpos(pitch_rad=1.3, clearance_m=0.0)
+    escaped.reset(options={"qpos": lying})  # unhealthy on the first step: no mean to charge
+    assert escaped.step(np.zeros(6))[4]["reward_fall"] == -25.0
+    with pytest.raises(InputError, match="fall_escape_gamma must lie in"):
+        WalkerConfig(fall_escape_gamma=1.0)
+    with pytest.raises(InputError, match="charges through the fall term"):
+        make_walker(reward="humanlike", fall_escape_gamma=0.99)
 
 
 def test_reward_floor_holds_a_step_at_or_above_it_and_keeps_each_term(make_walker):

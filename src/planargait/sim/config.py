@@ -65,6 +65,11 @@ class WalkerConfig:
     reward_floor: float | None = _f(None, "none, or the least reward of a step: the sum of the terms held at or "
                                           "above it (legged_gym's only_positive_rewards at 0), so that a walker whose "
                                           "penalties outweigh its pay cannot gain by falling; info keeps each term")
+    fall_escape_gamma: float | None = _f(None, "none, or a discount in (0, 1): a fall is also charged the losses "
+                                               "it ends, the episode's mean reward per step so far (the fall term "
+                                               "aside) if negative, times gamma / (1 - gamma), so that a walker whose "
+                                               "penalties outweigh its pay cannot gain by falling; added to the fall "
+                                               "term's value")
     assist_pitch_gains: tuple = _f((0.0, 0.0), "a training aid (Yu, Turk & Liu 2018): (kp N m/rad, kd N m s/rad) of "
                                                 "a torque on the torso from the world, -scale (kp pitch + kd pitch "
                                                 "rate), that holds it upright while a trainer sets the scale "
@@ -92,6 +97,9 @@ class WalkerConfig:
                                 "the first 10-15 % of a 1.1 s cycle)")
     ankle_free_deg: tuple = _f((-25.0, 10.0), "the ankle range (dorsiflexion +) that ankle_range leaves free, deg "
                                               "(the bundled human trials: -22 to 4; the joint's stops: -45 and 25)")
+    swing_ankle_free_deg: tuple = _f((-30.0, 5.0), "the ankle range (dorsiflexion +) that swing_ankle leaves free "
+                                                   "while the foot is off the ground, deg (the bundled human trials: "
+                                                   "-22 to 0 from toe off to heel strike)")
     pv3_free_percent: float = _f(2.0, "the PV3 of one cycle (heel strike to heel strike) that pv3_excess leaves "
                                       "free, percent; past it the penalty grows linearly to w at 5 points more "
                                       "(issue 6's target: 2.9; humanlike-ppo: 1.1)")
@@ -138,6 +146,9 @@ class WalkerConfig:
             raise unknown_name("action mode", self.action_mode, ACTION_MODES)
         if self.reward_floor is not None and not math.isfinite(self.reward_floor):
             raise InputError(f"reward_floor must be a finite number or none, got {self.reward_floor!r}")
+        if self.fall_escape_gamma is not None and not 0.0 < self.fall_escape_gamma < 1.0:
+            raise InputError(f"fall_escape_gamma must lie in (0, 1) (the learner's discount, e.g. 0.99) or be none, "
+                             f"got {self.fall_escape_gamma!r}")
         if len(self.pd_neutral_deg) != 3:
             raise InputError(f"pd_neutral_deg must give (hip, knee, ankle) in deg, got {self.pd_neutral_deg!r}")
         if self.pd_span_deg is not None and (
@@ -175,7 +186,7 @@ class WalkerConfig:
         if not 0.0 < self.heel_off_max_deg < 180.0:
             raise InputError(f"heel_off_max_deg must lie in (0, 180) deg (90: a flat foot), got "
                              f"{self.heel_off_max_deg!r}")
-        for name in ("ankle_free_deg", "thigh_free_deg"):
+        for name in ("ankle_free_deg", "swing_ankle_free_deg", "thigh_free_deg"):
             value = getattr(self, name)
             if len(value) != 2 or not value[0] < value[1]:
                 raise InputError(f"{name} must be [low, high] with low < high, in deg, got {value!r}")

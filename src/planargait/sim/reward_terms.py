@@ -133,6 +133,7 @@ class SegmentRange(TermCompute):
     ``RANGE_SCALE_DEG``, each leg's at most 1. Subclasses say which angle."""
 
     free_range_field = ""
+    swing_only = False  # charge only a leg whose foot is off the ground (raw contact)
 
     def __init__(self, weight: float, config: WalkerConfig, planar_unit: str) -> None:
         super().__init__(weight, config, planar_unit)
@@ -147,6 +148,8 @@ class SegmentRange(TermCompute):
         low, high = self.free_deg
         excess = 0.0
         for leg in (0, 1):
+            if self.swing_only and step.contact[leg]:
+                continue
             angle = self.angle_deg(step.elevation_deg[leg])
             excess += min(1.0, max(0.0, low - angle, angle - high) / RANGE_SCALE_DEG)
         return -self.weight * excess / 2.0
@@ -163,6 +166,17 @@ class AnkleRange(SegmentRange):
 
     def angle_deg(self, elevation_deg: np.ndarray) -> float:
         return float(ankle_angle_deg(elevation_deg))
+
+
+class SwingAnkle(AnkleRange):
+    """The ankle of a swinging foot outside ``swing_ankle_free_deg``: the walkers that come nearest
+    the human bring the foot flat by mid-swing on an ankle dorsiflexed 20-25 deg (pd19 s2 at 80 % of
+    the cycle), where a human's ankle stays plantarflexed until terminal swing (-22 to 0 deg from toe
+    off to heel strike in the bundled trials) and the knee alone clears the toe. Unlike ankle_range it
+    leaves the stance alone, where the ankle carries the body."""
+
+    free_range_field = "swing_ankle_free_deg"
+    swing_only = True
 
 
 class ThighRange(SegmentRange):
@@ -431,6 +445,38 @@ class LateHeelOff(TermCompute):
             if contact[other]:
                 total -= self.weight * min(1.0, max(0.0, foot_deg[other] - self.max_deg) / 10.0)
         return total
+
+
+class FallEscape:
+    """The losses that a fall ends (``WalkerConfig.fall_escape_gamma``): once the shaping penalties
+    outweigh what a walk pays, the reward per step is negative, ending the episode pays, and a walker
+    that has learnt to walk collapses into early falls (RESULTS, the forty-second recipe). At the
+    first unhealthy step it charges the episode's mean reward per step so far, if negative, over the
+    discounted steps that follow, gamma / (1 - gamma): the infinite horizon, as a learner that
+    bootstraps at the time limit sees it. A fall then costs about the fall term's weight more than
+    going on at that rate, and while the reward per step is positive it charges nothing."""
+
+    def __init__(self, gamma: float, term_keys: Sequence[str]) -> None:
+        self.horizon_steps = gamma / (1.0 - gamma)
+        self.keys = [key for key in term_keys if key != "reward_fall"]
+        self.reset()
+
+    def reset(self) -> None:
+        self.reward_total = 0.0
+        self.steps = 0
+        self.charged = False
+
+    def __call__(self, terms: dict[str, float], healthy: bool) -> float:
+        if self.charged:
+            return 0.0
+        if healthy:
+            self.reward_total += sum(terms[key] for key in self.keys)
+            self.steps += 1
+            return 0.0
+        self.charged = True
+        if self.steps == 0:
+            return 0.0
+        return min(0.0, self.reward_total / self.steps) * self.horizon_steps
 
 
 class ActionRate(TermCompute):

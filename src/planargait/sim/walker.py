@@ -17,7 +17,7 @@ from planargait.gait.events import StreamingContactEvents
 from planargait.sim import robot
 from planargait.sim.config import WalkerConfig, walker_setting_names
 from planargait.sim.gait_clock import phase_after_touchdowns
-from planargait.sim.reward_terms import StepInput, Support
+from planargait.sim.reward_terms import FallEscape, StepInput, Support
 from planargait.sim.rewards import TERM_NAMES, build_terms, resolve_reward, term_table
 from planargait.sim.sensing import Sensing
 
@@ -256,6 +256,12 @@ class WalkerEnv(gym.Env):
         self._terms = build_terms(self.reward_config, config)
         self._term_keys = [f"reward_{term.name}" for term in self._terms]
         self._term_scales = [1.0] * len(self._terms)
+        self._fall_escape = None
+        if config.fall_escape_gamma is not None:
+            if not self.reward_config.active("fall"):
+                raise InputError("fall_escape_gamma charges through the fall term, which is off: give fall a weight "
+                                 "(reward_weights) or set fall_escape_gamma to none")
+            self._fall_escape = FallEscape(float(config.fall_escape_gamma), self._term_keys)
         self._events = StreamingContactEvents(n_legs=2, min_hold_steps=self.min_hold_steps)
 
         self._physics = None
@@ -463,6 +469,8 @@ class WalkerEnv(gym.Env):
         self._events.reset()
         for term in self._terms:
             term.reset()
+        if self._fall_escape is not None:
+            self._fall_escape.reset()
         self._step_index = 0
         sense = self._read(forward_kinematics=True)
         self._initial_z = sense.torso_xyz[2]
@@ -561,6 +569,8 @@ class WalkerEnv(gym.Env):
                          sense.contact, events, sense.points, sense.s_max, self._clock_phase, policy_actions)
         for key, term, scale in zip(self._term_keys, self._terms, self._term_scales):
             terms[key] = term(step) * scale
+        if self._fall_escape is not None:
+            terms["reward_fall"] += self._fall_escape(terms, healthy)
 
         reward = float(sum(terms.values()))
         if self._reward_floor is not None and reward < self._reward_floor:
