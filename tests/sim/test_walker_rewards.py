@@ -634,6 +634,24 @@ def test_swing_ankle_charges_only_a_foot_off_the_ground(contact, expected):
     assert term(step) == pytest.approx(expected, abs=1e-12)
 
 
+@pytest.mark.parametrize("contact, expected", [
+    ((True, True), -1.5),    # left knee 50: 10 deg past 40 (0.5), right -40: 30 past -10 (capped at 1)
+    ((False, True), -1.0),   # the left foot in the air is free
+    ((False, False), 0.0),
+])
+def test_stance_knee_charges_only_a_foot_on_the_ground(contact, expected):
+    import dataclasses
+
+    from planargait.sim.config import WalkerConfig
+    from planargait.sim.reward_terms import StanceKnee
+
+    term = StanceKnee(2.0, WalkerConfig(stance_knee_free_deg=(-10.0, 40.0)), "rad")
+    knee_deg, shank_deg = (50.0, -40.0), (-30.0, 10.0)
+    elevation = np.array([[shank_deg[leg] + knee_deg[leg], shank_deg[leg], 90.0] for leg in (0, 1)])
+    step = dataclasses.replace(_step_input(0, contact=contact), elevation_deg=elevation)
+    assert term(step) == pytest.approx(expected, abs=1e-12)
+
+
 def test_ankle_range_in_the_env_reads_the_posed_ankle(make_walker):
     env = make_walker(reward="proposed", reward_weights={"ankle_range": 2.0}, ankle_free_deg=(-25.0, 10.0))
     env.reset(options={"qpos": robot.pose_qpos(ankle_deg=(-40.0, 0.0), clearance_m=0.3)})
@@ -645,7 +663,7 @@ def test_ankle_range_in_the_env_reads_the_posed_ankle(make_walker):
     assert reward == pytest.approx(_terms(info).sum(), abs=1e-12)
 
 
-@pytest.mark.parametrize("field", ["ankle_free_deg", "swing_ankle_free_deg", "thigh_free_deg"])
+@pytest.mark.parametrize("field", ["ankle_free_deg", "swing_ankle_free_deg", "stance_knee_free_deg", "thigh_free_deg"])
 def test_a_free_range_must_be_low_then_high(field):
     from planargait.errors import InputError
     from planargait.sim.config import WalkerConfig

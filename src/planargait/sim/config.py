@@ -100,6 +100,9 @@ class WalkerConfig:
     swing_ankle_free_deg: tuple = _f((-30.0, 5.0), "the ankle range (dorsiflexion +) that swing_ankle leaves free "
                                                    "while the foot is off the ground, deg (the bundled human trials: "
                                                    "-22 to 0 from toe off to heel strike)")
+    stance_knee_free_deg: tuple = _f((-10.0, 40.0), "the knee flexion range that stance_knee leaves free while the "
+                                                    "foot is on the ground, deg (the bundled human trials: -3 to 38, "
+                                                    "the most at toe off)")
     pv3_free_percent: float = _f(2.0, "the PV3 of one cycle (heel strike to heel strike) that pv3_excess leaves "
                                       "free, percent; past it the penalty grows linearly to w at 5 points more "
                                       "(issue 6's target: 2.9; humanlike-ppo: 1.1)")
@@ -186,7 +189,7 @@ class WalkerConfig:
         if not 0.0 < self.heel_off_max_deg < 180.0:
             raise InputError(f"heel_off_max_deg must lie in (0, 180) deg (90: a flat foot), got "
                              f"{self.heel_off_max_deg!r}")
-        for name in ("ankle_free_deg", "swing_ankle_free_deg", "thigh_free_deg"):
+        for name in ("ankle_free_deg", "swing_ankle_free_deg", "stance_knee_free_deg", "thigh_free_deg"):
             value = getattr(self, name)
             if len(value) != 2 or not value[0] < value[1]:
                 raise InputError(f"{name} must be [low, high] with low < high, in deg, got {value!r}")

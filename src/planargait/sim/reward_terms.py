@@ -133,7 +133,7 @@ class SegmentRange(TermCompute):
     ``RANGE_SCALE_DEG``, each leg's at most 1. Subclasses say which angle."""
 
     free_range_field = ""
-    swing_only = False  # charge only a leg whose foot is off the ground (raw contact)
+    contact_counted: bool | None = None  # None: every leg; False: a foot off the ground, True: on it (raw contact)
 
     def __init__(self, weight: float, config: WalkerConfig, planar_unit: str) -> None:
         super().__init__(weight, config, planar_unit)
@@ -148,7 +148,7 @@ class SegmentRange(TermCompute):
         low, high = self.free_deg
         excess = 0.0
         for leg in (0, 1):
-            if self.swing_only and step.contact[leg]:
+            if self.contact_counted is not None and bool(step.contact[leg]) != self.contact_counted:
                 continue
             angle = self.angle_deg(step.elevation_deg[leg])
             excess += min(1.0, max(0.0, low - angle, angle - high) / RANGE_SCALE_DEG)
@@ -176,7 +176,20 @@ class SwingAnkle(AnkleRange):
     leaves the stance alone, where the ankle carries the body."""
 
     free_range_field = "swing_ankle_free_deg"
-    swing_only = True
+    contact_counted = False
+
+
+class StanceKnee(SegmentRange):
+    """The knee of a foot on the ground flexed past ``stance_knee_free_deg``: the walkers that come
+    nearest the human bend the trailing knee 8-10 % of the cycle early, 50-70 deg while its toe is
+    still down (pd19 s1, pd22 s0), and their swing ends early; a human's knee reaches about 38 deg
+    by toe off (the bundled trials) and flexes further only in the air."""
+
+    free_range_field = "stance_knee_free_deg"
+    contact_counted = True
+
+    def angle_deg(self, elevation_deg: np.ndarray) -> float:
+        return float(elevation_deg[0] - elevation_deg[1])
 
 
 class ThighRange(SegmentRange):
