@@ -652,6 +652,30 @@ def test_stance_knee_charges_only_a_foot_on_the_ground(contact, expected):
     assert term(step) == pytest.approx(expected, abs=1e-12)
 
 
+def test_thigh_speed_charges_the_excess_past_its_free_speed():
+    import dataclasses
+
+    from planargait.errors import InputError
+    from planargait.sim.config import WalkerConfig
+    from planargait.sim.reward_terms import ThighSpeed
+
+    config = WalkerConfig(thigh_speed_free_dps=180.0, control_dt=0.02)
+    term = ThighSpeed(2.0, config, "rad")
+
+    def step(left_deg, right_deg):
+        elevation = np.array([[left_deg, -10.0, 90.0], [right_deg, -10.0, 90.0]])
+        return dataclasses.replace(_step_input(0), elevation_deg=elevation)
+
+    for _ in range(2):  # a reset forgets the last thigh angles
+        assert term(step(0.0, 0.0)) == 0.0  # no speed on the first step
+        # left 5 deg in 0.02 s = 250 deg/s, 70 past 180; right -10 deg = 500 deg/s backwards (capped at 1)
+        assert term(step(5.0, -10.0)) == pytest.approx(-2.0 * (0.7 + 1.0) / 2.0, abs=1e-12)
+        assert term(step(8.0, -10.0)) == 0.0  # 150 and 0 deg/s: free
+        term.reset()
+    with pytest.raises(InputError, match="thigh_speed_free_dps"):
+        WalkerConfig(thigh_speed_free_dps=0.0)
+
+
 def test_ankle_range_in_the_env_reads_the_posed_ankle(make_walker):
     env = make_walker(reward="proposed", reward_weights={"ankle_range": 2.0}, ankle_free_deg=(-25.0, 10.0))
     env.reset(options={"qpos": robot.pose_qpos(ankle_deg=(-40.0, 0.0), clearance_m=0.3)})

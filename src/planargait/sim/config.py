@@ -103,6 +103,8 @@ class WalkerConfig:
     stance_knee_free_deg: tuple = _f((-10.0, 40.0), "the knee flexion range that stance_knee leaves free while the "
                                                     "foot is on the ground, deg (the bundled human trials: -3 to 38, "
                                                     "the most at toe off)")
+    thigh_speed_free_dps: float = _f(180.0, "the thigh's elevation speed that thigh_speed leaves free, deg/s (the "
+                                            "bundled human trials: 166 at the peak of the cycle mean, in mid-swing)")
     pv3_free_percent: float = _f(2.0, "the PV3 of one cycle (heel strike to heel strike) that pv3_excess leaves "
                                       "free, percent; past it the penalty grows linearly to w at 5 points more "
                                       "(issue 6's target: 2.9; humanlike-ppo: 1.1)")
@@ -189,6 +191,8 @@ class WalkerConfig:
         if not 0.0 < self.heel_off_max_deg < 180.0:
             raise InputError(f"heel_off_max_deg must lie in (0, 180) deg (90: a flat foot), got "
                              f"{self.heel_off_max_deg!r}")
+        if not self.thigh_speed_free_dps > 0.0:
+            raise InputError(f"thigh_speed_free_dps must be > 0 deg/s, got {self.thigh_speed_free_dps!r}")
         for name in ("ankle_free_deg", "swing_ankle_free_deg", "stance_knee_free_deg", "thigh_free_deg"):
             value = getattr(self, name)
             if len(value) != 2 or not value[0] < value[1]:

@@ -192,6 +192,34 @@ class StanceKnee(SegmentRange):
         return float(elevation_deg[0] - elevation_deg[1])
 
 
+THIGH_SPEED_SCALE_DPS = 100.0  # a thigh this much faster than its free speed costs the full weight
+
+
+class ThighSpeed(TermCompute):
+    """A thigh that swings faster than ``thigh_speed_free_dps``: the walkers nearest the human swing
+    the leg through its arc in a tenth to a fifth of a cycle less than a human, with the thigh's
+    cycle-mean speed peaking at 200-320 deg/s against the bundled trials' 166, and then wait for the
+    touchdown with the foot flat. The speed is the change of the thigh's elevation over a control step."""
+
+    def __init__(self, weight: float, config: WalkerConfig, planar_unit: str) -> None:
+        super().__init__(weight, config, planar_unit)
+        self.free_dps = float(config.thigh_speed_free_dps)
+        self.dt = float(config.control_dt)
+        self.reset()
+
+    def reset(self) -> None:
+        self.previous_deg: tuple[float, float] | None = None
+
+    def __call__(self, step: StepInput) -> float:
+        thigh_deg = (float(step.elevation_deg[0, 0]), float(step.elevation_deg[1, 0]))
+        previous_deg, self.previous_deg = self.previous_deg, thigh_deg
+        if previous_deg is None:
+            return 0.0
+        excess = sum(min(1.0, max(0.0, abs(now - before) / self.dt - self.free_dps) / THIGH_SPEED_SCALE_DPS)
+                     for now, before in zip(thigh_deg, previous_deg))
+        return -self.weight * excess / 2.0
+
+
 class ThighRange(SegmentRange):
     """The thigh's elevation angle outside ``thigh_free_deg``: a walker that reaches its thigh 35-80 deg
     forward in late swing (over-striding) against the human's 20."""

@@ -94,6 +94,9 @@ TERMS: tuple[RewardTerm, ...] = (
     RewardTerm("stance_knee", 2.0, "-w x mean over legs whose foot is on the ground (raw contact) of min(1, "
                                    "excess / 20 deg), the excess of the knee flexion past stance_knee_free_deg",
                t.StanceKnee),
+    RewardTerm("thigh_speed", 2.0, "-w x mean over legs of min(1, excess / 100 deg/s), the excess of the thigh "
+                                   "elevation's speed over the control step past thigh_speed_free_dps; 0 on an "
+                                   "episode's first step", t.ThighSpeed),
     RewardTerm("thigh_range", 2.0, "-w x mean over legs of min(1, excess / 20 deg), the excess of the thigh "
                                    "elevation past thigh_free_deg", t.ThighRange),
     RewardTerm("contact_schedule", 1.0, "-w x the share of legs whose raw contact disagrees with the gait clock "
