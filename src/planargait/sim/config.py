@@ -69,7 +69,7 @@ class WalkerConfig:
                                                "it ends, the episode's mean reward per step so far (the fall term "
                                                "aside) if negative, times gamma / (1 - gamma), so that a walker whose "
                                                "penalties outweigh its pay cannot gain by falling; added to the fall "
-                                               "term's value")
+                                               "term's value after its weight and ramp scale")
     assist_pitch_gains: tuple = _f((0.0, 0.0), "a training aid (Yu, Turk & Liu 2018): (kp N m/rad, kd N m s/rad) of "
                                                 "a torque on the torso from the world, -scale (kp pitch + kd pitch "
                                                 "rate), that holds it upright while a trainer sets the scale "
@@ -151,9 +151,16 @@ class WalkerConfig:
             raise unknown_name("action mode", self.action_mode, ACTION_MODES)
         if self.reward_floor is not None and not math.isfinite(self.reward_floor):
             raise InputError(f"reward_floor must be a finite number or none, got {self.reward_floor!r}")
-        if self.fall_escape_gamma is not None and not 0.0 < self.fall_escape_gamma < 1.0:
-            raise InputError(f"fall_escape_gamma must lie in (0, 1) (the learner's discount, e.g. 0.99) or be none, "
-                             f"got {self.fall_escape_gamma!r}")
+        if self.fall_escape_gamma is not None:
+            if not 0.0 < self.fall_escape_gamma < 1.0:
+                raise InputError(f"fall_escape_gamma must lie in (0, 1) (the learner's discount, e.g. 0.99) or be "
+                                 f"none, got {self.fall_escape_gamma!r}")
+            if not self.terminate_when_unhealthy:
+                raise InputError("fall_escape_gamma charges the losses that a fall ends, and with "
+                                 "terminate_when_unhealthy off a fall ends nothing: turn one of them off")
+            if self.reward_floor is not None:
+                raise InputError("fall_escape_gamma and reward_floor both keep a fall from paying, and the floor "
+                                 "would clip the charge away: set one of them to none")
         if len(self.pd_neutral_deg) != 3:
             raise InputError(f"pd_neutral_deg must give (hip, knee, ankle) in deg, got {self.pd_neutral_deg!r}")
         if self.pd_span_deg is not None and (

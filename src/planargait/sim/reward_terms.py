@@ -130,10 +130,11 @@ class KneeRange(TermCompute):
 class SegmentRange(TermCompute):
     """An angle of each leg outside a free range ``[low, high]`` (deg, the WalkerConfig field
     ``free_range_field``): -w x the mean over legs of the excess past the nearer edge, in units of
-    ``RANGE_SCALE_DEG``, each leg's at most 1. Subclasses say which angle."""
+    ``RANGE_SCALE_DEG``, each leg's at most 1. Subclasses say which angle, and with ``counted_contact``
+    which legs count: the others add 0 to the mean over both legs."""
 
     free_range_field = ""
-    contact_counted: bool | None = None  # None: every leg; False: a foot off the ground, True: on it (raw contact)
+    counted_contact: bool | None = None  # None: every leg; False: a foot off the ground, True: on it (raw contact)
 
     def __init__(self, weight: float, config: WalkerConfig, planar_unit: str) -> None:
         super().__init__(weight, config, planar_unit)
@@ -148,7 +149,7 @@ class SegmentRange(TermCompute):
         low, high = self.free_deg
         excess = 0.0
         for leg in (0, 1):
-            if self.contact_counted is not None and bool(step.contact[leg]) != self.contact_counted:
+            if self.counted_contact is not None and bool(step.contact[leg]) != self.counted_contact:
                 continue
             angle = self.angle_deg(step.elevation_deg[leg])
             excess += min(1.0, max(0.0, low - angle, angle - high) / RANGE_SCALE_DEG)
@@ -176,7 +177,7 @@ class SwingAnkle(AnkleRange):
     leaves the stance alone, where the ankle carries the body."""
 
     free_range_field = "swing_ankle_free_deg"
-    contact_counted = False
+    counted_contact = False
 
 
 class StanceKnee(SegmentRange):
@@ -186,7 +187,7 @@ class StanceKnee(SegmentRange):
     by toe off (the bundled trials) and flexes further only in the air."""
 
     free_range_field = "stance_knee_free_deg"
-    contact_counted = True
+    counted_contact = True
 
     def angle_deg(self, elevation_deg: np.ndarray) -> float:
         return float(elevation_deg[0] - elevation_deg[1])

@@ -88,11 +88,12 @@ TERMS: tuple[RewardTerm, ...] = (
                t.KneeLoading),
     RewardTerm("ankle_range", 2.0, "-w x mean over legs of min(1, excess / 20 deg), the excess of the ankle (foot - "
                                    "shank elevation - 90, dorsiflexion +) past ankle_free_deg", t.AnkleRange),
-    RewardTerm("swing_ankle", 2.0, "-w x mean over legs whose foot is off the ground (raw contact) of min(1, "
-                                   "excess / 20 deg), the excess of the ankle past swing_ankle_free_deg",
+    RewardTerm("swing_ankle", 2.0, "-w x mean over both legs of min(1, excess / 20 deg), the excess of the ankle "
+                                   "past swing_ankle_free_deg, for a foot off the ground (raw contact; 0 on it)",
                t.SwingAnkle),
-    RewardTerm("stance_knee", 2.0, "-w x mean over legs whose foot is on the ground (raw contact) of min(1, "
-                                   "excess / 20 deg), the excess of the knee flexion past stance_knee_free_deg",
+    RewardTerm("stance_knee", 2.0, "-w x mean over both legs of min(1, excess / 20 deg), the excess of the knee "
+                                   "flexion past stance_knee_free_deg, for a foot on the ground (raw contact; 0 "
+                                   "off it)",
                t.StanceKnee),
     RewardTerm("thigh_speed", 2.0, "-w x mean over legs of min(1, excess / 100 deg/s), the excess of the thigh "
                                    "elevation's speed over the control step past thigh_speed_free_dps; 0 on an "
@@ -114,7 +115,8 @@ TERMS: tuple[RewardTerm, ...] = (
                                      "other leg's foot if it is in raw contact, its elevation (deg, 90 flat) at "
                                      "that touchdown: a trailing heel still down", t.LateHeelOff),
     RewardTerm("fall", 25.0, "-w once, on the first step that is not healthy (the alive test; with "
-                              "terminate_when_unhealthy the episode ends there)", t.Fall),
+                              "terminate_when_unhealthy the episode ends there); with fall_escape_gamma also the "
+                              "losses the fall ends", t.Fall),
 )
 TERM_NAMES = tuple(term.name for term in TERMS)
 DEFAULT_WEIGHTS = {term.name: term.default_weight for term in TERMS}
