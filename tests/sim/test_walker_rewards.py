@@ -877,14 +877,13 @@ def test_fall_escape_charges_a_negative_mean_reward_over_the_discounted_steps_it
 def test_fall_escape_forgets_an_episode_at_reset_and_charges_once():
     from planargait.sim.reward_terms import FallEscape
 
-    escape = FallEscape(0.75, ["reward_alive", "reward_knee_range", "reward_fall"])  # a horizon of 3 steps
+    escape = FallEscape(0.75)  # a horizon of 3 steps
     for alive, knee, charge in [(1.0, -2.0, -3.0), (1.0, -4.0, -9.0), (1.0, 0.5, 0.0)]:  # mean -1, -3, +1.5
         escape.reset()
         for _ in range(4):
-            assert escape({"reward_alive": alive, "reward_knee_range": knee, "reward_fall": -100.0}, True) == 0.0
-        assert escape({"reward_alive": -1.0, "reward_knee_range": -50.0, "reward_fall": -25.0}, False) == \
-            pytest.approx(charge, abs=1e-12)  # the fall's own step and the fall term are not in the mean
-        assert escape({"reward_alive": -1.0, "reward_knee_range": -50.0, "reward_fall": 0.0}, False) == 0.0
+            assert escape(alive + knee, True) == 0.0
+        assert escape(-1.0 - 50.0, False) == pytest.approx(charge, abs=1e-12)  # the fall's own step is not in it
+        assert escape(-1.0 - 50.0, False) == 0.0
 
 
 def test_fall_escape_refuses_a_fall_that_ends_nothing_and_a_reward_floor():

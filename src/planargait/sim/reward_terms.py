@@ -20,7 +20,7 @@ import numpy as np
 from planargait.errors import InputError
 from planargait.gait.accumulator import CycleScore, PlanarAccumulator
 from planargait.gait.events import HEEL_MAX_S
-from planargait.gait.kinematics import ankle_angle_deg
+from planargait.gait.kinematics import ankle_angle_deg, knee_flexion_deg
 from planargait.sim.config import KNEE_LIMIT_DEG, WalkerConfig
 
 
@@ -190,7 +190,7 @@ class StanceKnee(SegmentRange):
     counted_contact = True
 
     def angle_deg(self, elevation_deg: np.ndarray) -> float:
-        return float(elevation_deg[0] - elevation_deg[1])
+        return float(knee_flexion_deg(elevation_deg))
 
 
 THIGH_SPEED_SCALE_DPS = 100.0  # a thigh this much faster than its free speed costs the full weight
@@ -498,9 +498,8 @@ class FallEscape:
     bootstraps at the time limit sees it. A fall then costs about the fall term's weight more than
     going on at that rate, and while the reward per step is positive it charges nothing."""
 
-    def __init__(self, gamma: float, term_keys: Sequence[str]) -> None:
+    def __init__(self, gamma: float) -> None:
         self.horizon_steps = gamma / (1.0 - gamma)
-        self.keys = [key for key in term_keys if key != "reward_fall"]
         self.reset()
 
     def reset(self) -> None:
@@ -508,11 +507,12 @@ class FallEscape:
         self.steps = 0
         self.charged = False
 
-    def __call__(self, terms: dict[str, float], healthy: bool) -> float:
+    def __call__(self, reward_without_fall: float, healthy: bool) -> float:
+        """The charge for this step, given its reward less the fall term."""
         if self.charged:
             return 0.0
         if healthy:
-            self.reward_total += sum(terms[key] for key in self.keys)
+            self.reward_total += reward_without_fall
             self.steps += 1
             return 0.0
         self.charged = True

@@ -261,7 +261,7 @@ class WalkerEnv(gym.Env):
             if not self.reward_config.active("fall"):
                 raise InputError("fall_escape_gamma charges through the fall term, which is off: give fall a weight "
                                  "(reward_weights) or set fall_escape_gamma to none")
-            self._fall_escape = FallEscape(float(config.fall_escape_gamma), self._term_keys)
+            self._fall_escape = FallEscape(float(config.fall_escape_gamma))
         self._events = StreamingContactEvents(n_legs=2, min_hold_steps=self.min_hold_steps)
 
         self._physics = None
@@ -569,10 +569,12 @@ class WalkerEnv(gym.Env):
                          sense.contact, events, sense.points, sense.s_max, self._clock_phase, policy_actions)
         for key, term, scale in zip(self._term_keys, self._terms, self._term_scales):
             terms[key] = term(step) * scale
-        if self._fall_escape is not None:
-            terms["reward_fall"] += self._fall_escape(terms, healthy)
 
         reward = float(sum(terms.values()))
+        if self._fall_escape is not None:
+            charge = self._fall_escape(reward - terms["reward_fall"], healthy)
+            terms["reward_fall"] += charge
+            reward += charge
         if self._reward_floor is not None and reward < self._reward_floor:
             reward = self._reward_floor
         terminated = self.terminate_when_unhealthy and not healthy
