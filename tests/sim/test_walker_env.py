@@ -240,6 +240,36 @@ def test_physics_blow_up_terminates_with_a_flag(make_walker):
     assert np.isfinite(obs).all()
 
 
+def test_a_seeded_episode_after_a_physics_blow_up_is_that_of_a_fresh_env(make_walker):
+    def rewards(env):
+        env.reset(seed=0)
+        return [env.step(np.full(6, 0.3))[1] for _ in range(30)]
+
+    env = make_walker()
+    first = rewards(env)
+    env.client.resetJointState(env.body, robot.JOINT_LINKS[1], float("nan"), 0.0)
+    assert env.step(np.zeros(6))[4]["physics_blowup"]
+    assert rewards(env) == first
+
+
+def test_physics_blow_up_costs_what_a_fall_costs(make_walker):
+    # The knee's charge outweighs the pay, so that the escape charge is not 0.
+    env = make_walker(reward="humanlike", reward_weights={"fall": 25.0, "knee_range": 400.0}, action_mode="pd",
+                      knee_free_deg=0.0, fall_escape_gamma=0.9)
+    for _ in range(2):  # the fall term and the escape charge are reset with the episode
+        env.reset(seed=0)
+        steps = [env.step(np.zeros(6)) for _ in range(20)]
+        assert not any(terminated for _, _, terminated, _, _ in steps)
+        paid = [reward for _, reward, _, _, _ in steps]
+        assert np.mean(paid) < -0.1
+        env.client.resetJointState(env.body, robot.JOINT_LINKS[1], float("nan"), 0.0)
+        _, reward, terminated, _, info = env.step(np.zeros(6))
+        assert terminated and info["physics_blowup"]
+        expected_fall = -25.0 + min(0.0, float(np.mean(paid))) * 0.9 / 0.1
+        assert info["reward_fall"] == pytest.approx(expected_fall, rel=1e-9)
+        assert reward == pytest.approx(info["reward_alive"] + expected_fall, rel=1e-9)
+
+
 @pytest.mark.parametrize("preset", PRESETS)
 def test_random_episode_of_every_preset_runs_to_termination(preset):
     env = gym.make(ENV_ID, reward=preset)

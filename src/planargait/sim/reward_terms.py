@@ -81,7 +81,11 @@ class Fall(TermCompute):
         self.fallen = False
 
     def __call__(self, step: StepInput) -> float:
-        if step.healthy or self.fallen:
+        return 0.0 if step.healthy else self.charge()
+
+    def charge(self) -> float:
+        """The fall's charge, once an episode (a physics blow-up ends it as a fall does)."""
+        if self.fallen:
             return 0.0
         self.fallen = True
         return -self.weight

@@ -17,7 +17,7 @@ from planargait.gait.events import StreamingContactEvents
 from planargait.sim import robot
 from planargait.sim.config import WalkerConfig, walker_setting_names
 from planargait.sim.gait_clock import phase_after_touchdowns
-from planargait.sim.reward_terms import FallEscape, StepInput, Support
+from planargait.sim.reward_terms import Fall, FallEscape, StepInput, Support
 from planargait.sim.rewards import TERM_NAMES, build_terms, resolve_reward, term_table
 from planargait.sim.sensing import Sensing
 
@@ -127,7 +127,7 @@ class WalkerEnv(gym.Env):
     ## Episode End
     Terminated when the robot fell (alive = -1) if ``terminate_when_unhealthy``,
     or on a physics blow-up (non-finite state: ``info["physics_blowup"]`` True,
-    observation zeros, alive term -w, others 0). Truncated at 1000 steps by the
+    observation zeros, alive term -w, the fall term charged as for a fall, others 0). Truncated at 1000 steps by the
     registered ``TimeLimit``.
 
     ## Info
@@ -266,6 +266,7 @@ class WalkerEnv(gym.Env):
 
         self._physics = None
         self._physics_pid: int | None = None
+        self._physics_blown_up = False
         self._sense: Sensing | None = None
         self._initial_z = 0.0
         self._potential = 0.0
@@ -455,6 +456,11 @@ class WalkerEnv(gym.Env):
         for key in options:
             if key not in RESET_OPTIONS:
                 raise unknown_name("reset option", key, RESET_OPTIONS)
+        if self._physics_blown_up:
+            # A non-finite state can survive restoreState in the engine's caches (the next seeded episode
+            # then differs from a fresh engine's): start a new engine.
+            self.close()
+            self._physics_blown_up = False
         self._ensure_sim()
         if "qpos" in options or "qvel" in options:
             qpos, qvel = self._check_state(options.get("qpos"), options.get("qvel"))
@@ -548,11 +554,18 @@ class WalkerEnv(gym.Env):
         terms = dict.fromkeys(_REWARD_KEYS, 0.0)
         if not finite:
             sense.elevation = np.full((2, 3), np.nan)
+            self._physics_blown_up = True
             terms["reward_alive"] = -self._w["alive"]
+            # A blow-up ends the episode as a fall does, so it costs what a fall costs.
+            for key, term, scale in zip(self._term_keys, self._terms, self._term_scales):
+                if isinstance(term, Fall):
+                    terms[key] = term.charge() * scale
+            if self._fall_escape is not None:
+                terms["reward_fall"] += self._fall_escape(0.0, False)
             self._sense = sense
             info = self._info(sense, blowup=True)
             info.update(terms)
-            return obs, -self._w["alive"], True, False, info
+            return obs, terms["reward_alive"] + terms["reward_fall"], True, False, info
 
         pitch = sense.rpy[1]
         healthy = sense.torso_xyz[2] > self.healthy_z and abs(pitch) < self.healthy_pitch
