@@ -17,7 +17,8 @@ file resumes it (a recorded trial is skipped, a trial folder with a checkpoint c
     .venv/bin/planargait sweep sweeps/reinforce_ablation.toml --out sweeps_out/reinforce-ablation --cpus 2
 
 A pack holds config.toml, the newest valid checkpoint (safetensors: never code),
-metrics.csv gzipped, and note.json (steps, episodes, when).
+metrics.csv gzipped, starts.json if the run has chosen its start, and note.json (steps, when).
+A run still training its starts (``starts`` > 1) packs each start the same way under starts/.
 """
 
 from __future__ import annotations
@@ -29,27 +30,36 @@ import shutil
 import time
 from pathlib import Path
 
-from planargait.layout import checkpoint_step
+from planargait.errors import InputError
+from planargait.layout import (CHECKPOINTS_DIR, CONFIG_FILE, METRICS_FILE, STARTS_DIR, STARTS_FILE,
+                               checkpoint_step)
 from planargait.learn.runs import RunDir
 
 PACKS = Path(__file__).resolve().parent.parent / "results" / "resume"
+PACKED_METRICS = "metrics.csv.gz"
 
 
 def pack(run: Path, name: str | None = None) -> Path:
-    found = RunDir(run).latest_checkpoint()
-    if found is None:
-        raise SystemExit(f"{run}: no valid checkpoint to pack")
-    checkpoint, _ = found
+    """Pack ``run`` under ``results/resume/NAME``; a run still training its starts (``starts`` > 1, no
+    checkpoint of its own yet) packs each start's folder, which its resume goes on from."""
+    checkpoint, started = _newest_checkpoint(run), _started(run)
+    if checkpoint is None and not started:
+        raise InputError(f"{run}: no valid checkpoint to pack; train it until it writes one, or pack another run")
     target = PACKS / (name or run.name)
     if target.exists():
         shutil.rmtree(target)
-    (target / "checkpoints").mkdir(parents=True)
-    shutil.copyfile(run / "config.toml", target / "config.toml")
-    shutil.copyfile(checkpoint, target / "checkpoints" / checkpoint.name)
-    with open(run / "metrics.csv", "rb") as source, gzip.open(target / "metrics.csv.gz", "wb", compresslevel=9) as out:
-        shutil.copyfileobj(source, out)
-    note = {"run": run.name, "checkpoint": checkpoint.name, "env_steps": checkpoint_step(checkpoint),
-            "packed": time.strftime("%Y-%m-%d %H:%M:%S")}
+    _copy_run(run, target, checkpoint)
+    if (run / STARTS_FILE).is_file():
+        shutil.copyfile(run / STARTS_FILE, target / STARTS_FILE)
+    note = {"run": run.name, "packed": time.strftime("%Y-%m-%d %H:%M:%S")}
+    if checkpoint is not None:
+        note.update(checkpoint=checkpoint.name, env_steps=checkpoint_step(checkpoint))
+    else:
+        note["starts"] = {}
+        for start in started:
+            found = _newest_checkpoint(start)
+            _copy_run(start, target / STARTS_DIR / start.name, found)
+            note["starts"][start.name] = 0 if found is None else checkpoint_step(found)
     (target / "note.json").write_text(json.dumps(note, indent=2) + "\n")
     return target
 
@@ -57,15 +67,48 @@ def pack(run: Path, name: str | None = None) -> Path:
 def unpack(name: str, runs: Path) -> Path:
     source = PACKS / name
     target = runs / name
+    if not (source / CONFIG_FILE).is_file():
+        raise InputError(f"no pack {name!r} in {PACKS}; name one of its folders (ls {PACKS})")
     if target.exists():
-        raise SystemExit(f"{target} exists; resume it as it is, or move it away first")
-    (target / "checkpoints").mkdir(parents=True)
-    shutil.copyfile(source / "config.toml", target / "config.toml")
-    for checkpoint in (source / "checkpoints").iterdir():
-        shutil.copyfile(checkpoint, target / "checkpoints" / checkpoint.name)
-    with gzip.open(source / "metrics.csv.gz", "rb") as packed, open(target / "metrics.csv", "wb") as out:
-        shutil.copyfileobj(packed, out)
+        raise InputError(f"{target} exists; resume it as it is, or move it away first")
+    _restore_run(source, target)
+    if (source / STARTS_FILE).is_file():
+        shutil.copyfile(source / STARTS_FILE, target / STARTS_FILE)
+    if (source / STARTS_DIR).is_dir():
+        for start in sorted((source / STARTS_DIR).iterdir()):
+            _restore_run(start, target / STARTS_DIR / start.name)
     return target
+
+
+def _newest_checkpoint(run: Path) -> Path | None:
+    found = RunDir(run).latest_checkpoint()
+    return None if found is None else found[0]
+
+
+def _started(run: Path) -> list[Path]:
+    """The start folders of a multi-start run that have a config (a start begun, perhaps not checkpointed)."""
+    folder = run / STARTS_DIR
+    return sorted(p for p in folder.iterdir() if (p / CONFIG_FILE).is_file()) if folder.is_dir() else []
+
+
+def _copy_run(run: Path, target: Path, checkpoint: Path | None) -> None:
+    (target / CHECKPOINTS_DIR).mkdir(parents=True)
+    shutil.copyfile(run / CONFIG_FILE, target / CONFIG_FILE)
+    if checkpoint is not None:
+        shutil.copyfile(checkpoint, target / CHECKPOINTS_DIR / checkpoint.name)
+    if (run / METRICS_FILE).is_file():
+        with open(run / METRICS_FILE, "rb") as source, gzip.open(target / PACKED_METRICS, "wb", compresslevel=9) as out:
+            shutil.copyfileobj(source, out)
+
+
+def _restore_run(source: Path, target: Path) -> None:
+    (target / CHECKPOINTS_DIR).mkdir(parents=True)
+    shutil.copyfile(source / CONFIG_FILE, target / CONFIG_FILE)
+    for checkpoint in (source / CHECKPOINTS_DIR).iterdir():
+        shutil.copyfile(checkpoint, target / CHECKPOINTS_DIR / checkpoint.name)
+    if (source / PACKED_METRICS).is_file():
+        with gzip.open(source / PACKED_METRICS, "rb") as packed, open(target / METRICS_FILE, "wb") as out:
+            shutil.copyfileobj(packed, out)
 
 
 def main() -> None:

@@ -1,5 +1,7 @@
 """scripts/resume_pack.py carries an unfinished run, or a sweep's trial, to another machine."""
 
+import json
+
 from planargait.learn import TrainConfig, train
 from planargait.learn.runs import RunDir
 
@@ -16,3 +18,43 @@ def test_a_sweep_trial_packs_under_its_sweep_and_unpacks_where_a_sweep_resumes_i
     assert unpacked == tmp_path / "elsewhere" / "ablation" / "trials" / "condition=walks,seed=0"
     assert RunDir(unpacked).checkpoints() and (unpacked / "metrics.csv").read_bytes() == (run / "metrics.csv").read_bytes()
     assert script.pack(run).name == run.name  # by default a pack is named after its run
+
+
+def test_a_run_still_training_its_starts_packs_them_and_resumes_as_if_never_moved(tmp_path, load_script):
+    import shutil
+
+    from planargait.learn.config import apply_overrides
+
+    script = load_script("resume_pack")
+    script.PACKS = tmp_path / "resume"
+    config = apply_overrides(TrainConfig(algo="ppo", steps=1024, envs=2, log_every_steps=128),
+                             ["ppo.n_steps=64", "ppo.batch_size=64", "ppo.n_epochs=1", "ppo.net_arch=[16, 16]",
+                              "starts=2", "start_steps=512"])
+    run = train(config, out=tmp_path / "runs" / "multi").run
+    # As if stopped inside start 1: its checkpoint, the choice and everything after it are gone.
+    shutil.rmtree(run.layout.start(1) / "checkpoints")
+    for path in (run.layout.starts_summary, run.policy_path, *run.checkpoints()):
+        path.unlink()
+    packed = script.pack(run.path)
+    assert {p.name for p in (packed / "starts").iterdir()} == {"start-0", "start-1"}
+    assert list((packed / "starts" / "start-0" / "checkpoints").iterdir())
+    assert json.loads((packed / "note.json").read_text())["starts"] == {"start-0": 512, "start-1": 0}
+    moved = train(config, resume=script.unpack("multi", tmp_path / "elsewhere"))
+    stayed = train(config, resume=run.path)
+    assert moved.finished and moved.counters == stayed.counters
+    assert moved.run.layout.starts_summary.read_text() == stayed.run.layout.starts_summary.read_text()
+
+
+def test_nothing_to_pack_or_unpack_is_one_line_of_bad_input(tmp_path, load_script):
+    import pytest
+
+    from planargait.errors import InputError
+
+    script = load_script("resume_pack")
+    script.PACKS = tmp_path / "resume"
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(InputError, match="no valid checkpoint to pack"):
+        script.pack(tmp_path / "empty")
+    with pytest.raises(InputError, match="no pack 'missing'"):
+        script.unpack("missing", tmp_path)
+    assert not script.PACKS.exists()
