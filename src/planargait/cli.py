@@ -92,12 +92,12 @@ def analyze(
 @app.command()
 def demo(
     out: Annotated[Path, typer.Option("--out", help="Output folder.")] = Path("demo_out"),
-    video: Annotated[bool, typer.Option(help="Write a video of the first walker (humanlike if shipped, else proposed).")] = True,
+    video: Annotated[bool, typer.Option(help="Write a video of the first walker (humanlike-kinematic if shipped, else humanlike, else proposed).")] = True,
 ) -> None:
     """The main job on an embedded default: the shipped walkers against the paper and human data.
 
-    Evaluates the shipped walkers, one per method: humanlike, proposed and
-    comparative (one episode each, every figure, a video of the first), analyses
+    Evaluates the shipped walkers, one per method: humanlike-kinematic, humanlike,
+    proposed and comparative (one episode each, every figure, a video of the first), analyses
     the bundled human trial,
     writes one report comparing them (demo_out/report/report.html) and prints the
     side-by-side table with the paper's values. Without shipped walkers it

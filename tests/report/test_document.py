@@ -106,3 +106,13 @@ def test_winner_needs_a_meaningful_margin():
     assert _winner([0.9, 0.85], "high", 0.1) is None
     assert _winner([1.0, 2.5], 1.3, 0.1) == 0
     assert _winner([3.0, None], "low", 0.5) is None
+
+
+def test_a_shipped_variant_reads_apart_from_its_presets_walker():
+    from planargait.report.document import walker_label
+
+    assert walker_label({"preset": "humanlike", "algo": "ppo", "policy": "humanlike-ppo"}) == "humanlike (ppo)"
+    assert walker_label({"preset": "humanlike", "algo": "ppo", "policy": "humanlike-kinematic-ppo"}) == \
+        "humanlike kinematic (ppo)"
+    assert walker_label({"preset": "humanlike", "algo": "ppo", "policy": "runs/humanlike-x-ppo"}) == "humanlike (ppo)"
+    assert walker_label({"preset": "proposed", "algo": "ppo"}) == "proposed (ppo)"

@@ -1,7 +1,8 @@
 """``planargait demo``: the shipped walkers evaluated, compared with the paper and human data, in a minute.
 
 With shipped walkers (``planargait/data/policies``): one walker per method
-(``humanlike-*``, ``proposed-*``, ``comparative-*``; PPO preferred) is evaluated
+(``humanlike-kinematic-*``, human in its joints as well as its events, ``humanlike-*``, ``proposed-*``,
+``comparative-*``; PPO preferred) is evaluated
 for one episode with every figure (and a video of the first one), the bundled
 human trial is analysed, and one report compares them. Without shipped walkers:
 the human trials only.
@@ -15,7 +16,7 @@ from pathlib import Path
 from planargait.learn.shipped import shipped_names
 
 PREFERENCE = ("ppo", "sac", "reinforce")
-METHODS = ("humanlike", "proposed", "comparative")
+METHODS = ("humanlike-kinematic", "humanlike", "proposed", "comparative")
 
 
 @dataclass

@@ -13,6 +13,7 @@ from __future__ import annotations
 import base64
 import html
 import json
+import re
 import shutil
 import time
 from dataclasses import dataclass, field
@@ -67,7 +68,7 @@ def load_view(path: str | Path) -> ResultView:
     meta = json.loads(meta_path.read_text()) if meta_path.is_file() else {}
     figures_dir = evaluation.figures if evaluation.figures.is_dir() else folder
     figures = {p.stem: p for p in sorted(figures_dir.glob("*.png"))}
-    label = f"{meta['preset']} ({meta['algo']})" if meta else Path(report.source or path.name).stem
+    label = walker_label(meta) if meta else Path(report.source or path.name).stem
     return ResultView(label=label, path=folder, report=report, meta=meta, figures=figures)
 
 
@@ -119,6 +120,14 @@ def _comparison_curves(views: list[ResultView], folder: Path) -> Path | None:
     folder.mkdir(parents=True, exist_ok=True)
     save_figure(learning_curves_figure(groups), folder / "learning_curves_comparison", formats=("png",))
     return folder / "learning_curves_comparison.png"
+
+
+def walker_label(meta: dict) -> str:
+    """``preset (algo)``; a shipped walker named ``PRESET-VARIANT-ALGO`` adds its variant, so that two
+    walkers of one preset and learner (``humanlike-ppo``, ``humanlike-kinematic-ppo``) read apart."""
+    preset, algo = meta["preset"], meta["algo"]
+    variant = re.fullmatch(rf"{re.escape(preset)}-([a-z0-9]+)-{re.escape(algo)}", str(meta.get("policy", "")))
+    return f"{preset} {variant.group(1)} ({algo})" if variant else f"{preset} ({algo})"
 
 
 def _unique_labels(views: list[ResultView]) -> None:
