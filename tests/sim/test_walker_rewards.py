@@ -652,6 +652,26 @@ def test_stance_knee_charges_only_a_foot_on_the_ground(contact, expected):
     assert term(step) == pytest.approx(expected, abs=1e-12)
 
 
+@pytest.mark.parametrize("contact, left_ankle_x_m, expected", [
+    ((True, True), -0.2, -0.5),   # the left leg trails: its thigh 10 deg past 0 (0.5) x w 2 / 2 legs
+    ((True, True), 0.2, -1.0),    # the right leg trails: 25 deg past 0 (capped at 1)
+    ((True, False), -0.2, 0.0),   # single support is free
+    ((False, False), -0.2, 0.0),
+])
+def test_trailing_thigh_charges_only_the_trailing_leg_in_double_support(contact, left_ankle_x_m, expected):
+    import dataclasses
+
+    from planargait.sim.config import WalkerConfig
+    from planargait.sim.reward_terms import TrailingThigh
+
+    term = TrailingThigh(2.0, WalkerConfig(trailing_thigh_free_deg=(-45.0, 0.0)), "rad")
+    elevation = np.array([[10.0, -10.0, 90.0], [25.0, -10.0, 90.0]])
+    points = np.zeros((2, 5, 3))
+    points[0, :, 0] = left_ankle_x_m
+    step = dataclasses.replace(_step_input(0, contact=contact), elevation_deg=elevation, points=points)
+    assert term(step) == pytest.approx(expected, abs=1e-12)
+
+
 def test_thigh_speed_charges_the_excess_past_its_free_speed():
     import dataclasses
 
@@ -687,7 +707,8 @@ def test_ankle_range_in_the_env_reads_the_posed_ankle(make_walker):
     assert reward == pytest.approx(_terms(info).sum(), abs=1e-12)
 
 
-@pytest.mark.parametrize("field", ["ankle_free_deg", "swing_ankle_free_deg", "stance_knee_free_deg", "thigh_free_deg"])
+@pytest.mark.parametrize("field", ["ankle_free_deg", "swing_ankle_free_deg", "stance_knee_free_deg",
+                                   "trailing_thigh_free_deg", "thigh_free_deg"])
 def test_a_free_range_must_be_low_then_high(field):
     from planargait.errors import InputError
     from planargait.sim.config import WalkerConfig

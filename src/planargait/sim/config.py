@@ -103,6 +103,10 @@ class WalkerConfig:
     stance_knee_free_deg: tuple = _f((-10.0, 40.0), "the knee flexion range that stance_knee leaves free while the "
                                                     "foot is on the ground, deg (the bundled human trials: -3 to 38, "
                                                     "the most at toe off)")
+    trailing_thigh_free_deg: tuple = _f((-45.0, 0.0), "the thigh elevation range (forward +) that trailing_thigh "
+                                                      "leaves free for the trailing leg in double support, deg (the "
+                                                      "bundled human trials: -15 to -11 from the other heel strike "
+                                                      "to toe off)")
     thigh_speed_free_dps: float = _f(180.0, "the thigh's elevation speed that thigh_speed leaves free, deg/s (the "
                                             "bundled human trials: 166 at the peak of the cycle mean, in mid-swing)")
     pv3_free_percent: float = _f(2.0, "the PV3 of one cycle (heel strike to heel strike) that pv3_excess leaves "
@@ -200,7 +204,8 @@ class WalkerConfig:
                              f"{self.heel_off_max_deg!r}")
         if not self.thigh_speed_free_dps > 0.0:
             raise InputError(f"thigh_speed_free_dps must be > 0 deg/s, got {self.thigh_speed_free_dps!r}")
-        for name in ("ankle_free_deg", "swing_ankle_free_deg", "stance_knee_free_deg", "thigh_free_deg"):
+        for name in ("ankle_free_deg", "swing_ankle_free_deg", "stance_knee_free_deg", "trailing_thigh_free_deg",
+                     "thigh_free_deg"):
             value = getattr(self, name)
             if len(value) != 2 or not value[0] < value[1]:
                 raise InputError(f"{name} must be [low, high] with low < high, in deg, got {value!r}")

@@ -95,6 +95,9 @@ TERMS: tuple[RewardTerm, ...] = (
                                    "flexion past stance_knee_free_deg, for a foot on the ground (raw contact; 0 "
                                    "off it)",
                t.StanceKnee),
+    RewardTerm("trailing_thigh", 2.0, "-w x min(1, excess / 20 deg) / 2, the excess of the trailing leg's thigh "
+                                      "elevation past trailing_thigh_free_deg while both feet are on the ground "
+                                      "(raw contact; the trailing leg: its ankle further back)", t.TrailingThigh),
     RewardTerm("thigh_speed", 2.0, "-w x mean over legs of min(1, excess / 100 deg/s), the excess of the thigh "
                                    "elevation's speed over the control step past thigh_speed_free_dps; 0 on an "
                                    "episode's first step", t.ThighSpeed),
