@@ -13,8 +13,8 @@ NAMES = shipped_names()
 
 
 def test_every_walker_ships_as_data():
-    assert set(NAMES) == {"humanlike-ppo", "proposed-ppo", "comparative-ppo", "proposed-reinforce",
-                          "comparative-reinforce"}
+    assert set(NAMES) == {"humanlike-ppo", "humanlike-kinematic-ppo", "proposed-ppo", "comparative-ppo",
+                          "proposed-reinforce", "comparative-reinforce"}
     assert not list(shipped_root().rglob("*.pt")) and not list(shipped_root().rglob("*.pkl"))
 
 
@@ -28,8 +28,9 @@ def test_each_shipped_walker_loads_by_name(name):
     import planargait
 
     policy = planargait.load_policy(name)
-    assert policy.obs_dim == 22 and policy.act(np.zeros(22)).shape == (6,)
-    preset, algo = name.rsplit("-", 1)
+    clock = policy.config.env.gait_clock_spm is not None  # the clock's phase adds its sine and cosine
+    assert policy.obs_dim == (24 if clock else 22) and policy.act(np.zeros(policy.obs_dim)).shape == (6,)
+    preset, algo = name.split("-")[0], name.rsplit("-", 1)[1]  # PRESET[-VARIANT]-ALGO
     assert policy.config.preset == preset and policy.algo == algo
     for file in ("config.toml", "metrics.csv", "gait.json", "evaluation.json", "episodes.csv"):
         assert (shipped_root() / name / file).is_file()

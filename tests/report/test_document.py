@@ -116,3 +116,7 @@ def test_a_shipped_variant_reads_apart_from_its_presets_walker():
         "humanlike kinematic (ppo)"
     assert walker_label({"preset": "humanlike", "algo": "ppo", "policy": "runs/humanlike-x-ppo"}) == "humanlike (ppo)"
     assert walker_label({"preset": "proposed", "algo": "ppo"}) == "proposed (ppo)"
+    from planargait.learn.shipped import shipped_root
+
+    folder = str(shipped_root() / "humanlike-kinematic-ppo")  # what an evaluation by name records
+    assert walker_label({"preset": "humanlike", "algo": "ppo", "policy": folder}) == "humanlike kinematic (ppo)"

@@ -123,10 +123,15 @@ def _comparison_curves(views: list[ResultView], folder: Path) -> Path | None:
 
 
 def walker_label(meta: dict) -> str:
-    """``preset (algo)``; a shipped walker named ``PRESET-VARIANT-ALGO`` adds its variant, so that two
-    walkers of one preset and learner (``humanlike-ppo``, ``humanlike-kinematic-ppo``) read apart."""
+    """``preset (algo)``; a shipped walker named ``PRESET-VARIANT-ALGO`` (evaluated by its name or from its
+    folder) adds its variant, so that two walkers of one preset and learner (``humanlike-ppo``,
+    ``humanlike-kinematic-ppo``) read apart."""
+    from planargait.learn.shipped import shipped_root
+
     preset, algo = meta["preset"], meta["algo"]
-    variant = re.fullmatch(rf"{re.escape(preset)}-([a-z0-9]+)-{re.escape(algo)}", str(meta.get("policy", "")))
+    policy = Path(str(meta.get("policy", "")))
+    shipped = policy.parent == Path() or policy.parent == shipped_root()
+    variant = re.fullmatch(rf"{re.escape(preset)}-([a-z0-9]+)-{re.escape(algo)}", policy.name) if shipped else None
     return f"{preset} {variant.group(1)} ({algo})" if variant else f"{preset} ({algo})"
 
 
