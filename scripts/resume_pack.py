@@ -49,8 +49,6 @@ def pack(run: Path, name: str | None = None) -> Path:
     if target.exists():
         shutil.rmtree(target)
     _copy_run(run, target, checkpoint)
-    if (run / STARTS_FILE).is_file():
-        shutil.copyfile(run / STARTS_FILE, target / STARTS_FILE)
     note = {"run": run.name, "packed": time.strftime("%Y-%m-%d %H:%M:%S")}
     if checkpoint is not None:
         note.update(checkpoint=checkpoint.name, env_steps=checkpoint_step(checkpoint))
@@ -72,8 +70,6 @@ def unpack(name: str, runs: Path) -> Path:
     if target.exists():
         raise InputError(f"{target} exists; resume it as it is, or move it away first")
     _restore_run(source, target)
-    if (source / STARTS_FILE).is_file():
-        shutil.copyfile(source / STARTS_FILE, target / STARTS_FILE)
     if (source / STARTS_DIR).is_dir():
         for start in sorted((source / STARTS_DIR).iterdir()):
             _restore_run(start, target / STARTS_DIR / start.name)
@@ -96,6 +92,8 @@ def _copy_run(run: Path, target: Path, checkpoint: Path | None) -> None:
     shutil.copyfile(run / CONFIG_FILE, target / CONFIG_FILE)
     if checkpoint is not None:
         shutil.copyfile(checkpoint, target / CHECKPOINTS_DIR / checkpoint.name)
+    if (run / STARTS_FILE).is_file():
+        shutil.copyfile(run / STARTS_FILE, target / STARTS_FILE)
     if (run / METRICS_FILE).is_file():
         with open(run / METRICS_FILE, "rb") as source, gzip.open(target / PACKED_METRICS, "wb", compresslevel=9) as out:
             shutil.copyfileobj(source, out)
@@ -106,6 +104,8 @@ def _restore_run(source: Path, target: Path) -> None:
     shutil.copyfile(source / CONFIG_FILE, target / CONFIG_FILE)
     for checkpoint in (source / CHECKPOINTS_DIR).iterdir():
         shutil.copyfile(checkpoint, target / CHECKPOINTS_DIR / checkpoint.name)
+    if (source / STARTS_FILE).is_file():
+        shutil.copyfile(source / STARTS_FILE, target / STARTS_FILE)
     if (source / PACKED_METRICS).is_file():
         with gzip.open(source / PACKED_METRICS, "rb") as packed, open(target / METRICS_FILE, "wb") as out:
             shutil.copyfileobj(packed, out)

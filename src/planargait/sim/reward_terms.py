@@ -200,23 +200,6 @@ class StanceKnee(SegmentRange):
         return float(knee_flexion_deg(elevation_deg))
 
 
-class TrailingThigh(SegmentRange):
-    """The trailing leg's thigh outside ``trailing_thigh_free_deg`` while both feet are on the ground (the
-    trailing leg: the one whose ankle is further back). A human's trailing thigh stays behind the hip until
-    its toe leaves the ground (-15 to -11 deg from the other heel strike to toe off in the bundled trials);
-    the walkers that swing early pull it 5-20 deg ahead with the toe still down (pd27 s0 and pd28 s0: 18 deg
-    at lift off, the foot past vertical), and lift off late into a swing that is already half done."""
-
-    free_range_field = "trailing_thigh_free_deg"
-
-    def counts(self, step: StepInput, leg: int) -> bool:
-        ankle_x_m = step.points[:, 2, 0]
-        return bool(step.contact[0] and step.contact[1]) and ankle_x_m[leg] < ankle_x_m[1 - leg]
-
-    def angle_deg(self, elevation_deg: np.ndarray) -> float:
-        return float(elevation_deg[0])
-
-
 THIGH_SPEED_SCALE_DPS = 100.0  # a thigh this much faster than its free speed costs the full weight
 
 
@@ -253,6 +236,20 @@ class ThighRange(SegmentRange):
 
     def angle_deg(self, elevation_deg: np.ndarray) -> float:
         return float(elevation_deg[0])
+
+
+class TrailingThigh(ThighRange):
+    """The trailing leg's thigh outside ``trailing_thigh_free_deg`` while both feet are on the ground (the
+    trailing leg: the one whose ankle is further back). A human's trailing thigh stays behind the hip until
+    its toe leaves the ground (-15 to -11 deg from the other heel strike to toe off in the bundled trials);
+    the walkers that swing early pull it 5-20 deg ahead with the toe still down (pd27 s0 and pd28 s0: 18 deg
+    at lift off, the foot past vertical), and lift off late into a swing that is already half done."""
+
+    free_range_field = "trailing_thigh_free_deg"
+
+    def counts(self, step: StepInput, leg: int) -> bool:
+        ankle_x_m = step.points[:, 2, 0]
+        return bool(step.contact[0] and step.contact[1]) and ankle_x_m[leg] < ankle_x_m[1 - leg]
 
 
 class TorsoLean(TermCompute):
