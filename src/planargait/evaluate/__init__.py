@@ -4,6 +4,7 @@ With figures: :func:`planargait.pipelines.evaluate`.
 """
 
 from planargait.evaluate.aggregate import aggregate
-from planargait.evaluate.rollout import Evaluation, evaluate_policy, run_episode
+from planargait.evaluate.rollout import Evaluation, evaluate_policy
+from planargait.learn.rollout import run_episode
 
 __all__ = ["Evaluation", "aggregate", "evaluate_policy", "run_episode"]

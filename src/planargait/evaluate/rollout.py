@@ -23,12 +23,13 @@ from planargait import __version__
 from planargait.atomic import atomic_write_text, staged_folder
 from planargait.errors import InputError
 from planargait.evaluate.aggregate import aggregate
-from planargait.gait.report import GaitReport, gait_report
-from planargait.gait.trajectory import load_trajectory, recording_from_trajectory
+from planargait.gait.report import GaitReport
 from planargait.layout import EvaluationLayout, RunLayout
 from planargait.learn.config import TrainConfig
 from planargait.learn.policy import LoadedPolicy, load_policy
 from planargait.learn.environments import make_env
+from planargait.learn.rollout import episode_report
+
 
 @dataclass
 class EpisodeResult:
@@ -84,39 +85,6 @@ def check_observation_size(policy: LoadedPolicy, config: TrainConfig) -> None:
         )
 
 
-def run_episode(policy: LoadedPolicy, config: TrainConfig, seed: int, path: Path | None = None,
-                render_steps: set[int] | None = None,
-                width: int = 480, height: int = 360) -> dict[str, Any]:
-    """One deterministic episode; optionally records it and renders chosen steps.
-
-    Returns ``{"steps", "terminated", "return", "frames": {step: image}}``; step 0
-    is the state after reset.
-    """
-    from planargait.sim import TrajectoryRecorder
-
-    render = bool(render_steps)
-    env = make_env(config, render_mode="rgb_array" if render else None, width=width, height=height)
-    if path is not None:
-        env = TrajectoryRecorder(env, path)
-    frames: dict[int, np.ndarray] = {}
-    total = 0.0
-    steps = 0
-    terminated = False
-    try:
-        obs, _ = env.reset(seed=seed)
-        _maybe_render(env, 0, render_steps, frames)
-        while True:
-            obs, reward, terminated, truncated, _ = env.step(policy.act(obs, deterministic=True))
-            steps += 1
-            total += float(reward)
-            _maybe_render(env, steps, render_steps, frames)
-            if terminated or truncated:
-                break
-    finally:
-        env.close()
-    return {"steps": steps, "terminated": bool(terminated), "return": total, "frames": frames}
-
-
 def render_states(config: TrainConfig, qpos: np.ndarray, qvel: np.ndarray, steps: list[int],
                   width: int = 480, height: int = 360) -> dict[int, np.ndarray]:
     """Images of recorded steps, placing the robot at each step's ``qpos``/``qvel`` (no replay)."""
@@ -129,11 +97,6 @@ def render_states(config: TrainConfig, qpos: np.ndarray, qvel: np.ndarray, steps
     finally:
         env.close()
     return frames
-
-
-def _maybe_render(env, step: int, render_steps, frames: dict) -> None:
-    if render_steps and step in render_steps:
-        frames[step] = env.render()
 
 
 def evaluate_policy(policy_or_run: str | Path, out: str | Path | None = None, episodes: int = 5, seed: int = 0,
@@ -162,11 +125,8 @@ def evaluate_policy(policy_or_run: str | Path, out: str | Path | None = None, ep
         for index in range(episodes):
             episode_seed = seed + index
             staging.episode(index).mkdir()
-            outcome = run_episode(policy, config, episode_seed, staging.trajectory(index))
-            arrays = load_trajectory(staging.trajectory(index))
-            recording = recording_from_trajectory(arrays, source=str(final.trajectory(index)),
-                                                  min_hold_steps=config.env.min_hold_steps)
-            report = gait_report(recording, require_cycles=False)
+            outcome, report = episode_report(policy, config, episode_seed, staging.trajectory(index),
+                                             source=str(final.trajectory(index)))
             report.save(staging.episode_gait(index))
             results.append(EpisodeResult(index, episode_seed, final.trajectory(index), report,
                                          outcome["steps"], outcome["terminated"], outcome["return"]))

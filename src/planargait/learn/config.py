@@ -203,6 +203,16 @@ class TrainConfig:
                                      "episodes over its last tenth (the torso's x at the end over the episode's "
                                      "time) that keeps it at once, with start_distance_m met too; if no start "
                                      "does, the fastest is kept (0: distance alone)")
+    start_waveform_rms_deg: float = _f(0.0, "ppo/sac, with starts > 1: a start that meets start_distance_m and "
+                                            "start_speed_mps is kept only if, over start_gait_episodes deterministic "
+                                            "episodes from reset seed start_gait_seed, the mean RMS of its cycle-mean "
+                                            "thigh, shank and foot waveforms against the human reference is at most "
+                                            "this (deg) for each segment and leg; if none is, the one of those that "
+                                            "met the travel test with the lowest worst RMS (0: off). Speed does not "
+                                            "tell a walker that swings its leg early from a near-human one")
+    start_gait_seed: int = _f(500, "ppo/sac, with start_waveform_rms_deg: the first reset seed of the gate's "
+                                   "episodes (validation seeds, not the held-out 1000-1019)")
+    start_gait_episodes: int = _f(5, "ppo/sac, with start_waveform_rms_deg: the gate's episodes")
     assist_steps: int = _f(0, "ppo/sac: env steps over which env.assist_pitch_gains' torque on the torso falls "
                               "linearly from full to none (0: no assistance). It is full until the ramp starts (at "
                               "ramp_after_episode_length's gate, if any), then falls: the walker learns to step "
@@ -272,6 +282,13 @@ class TrainConfig:
                              f"start_distance_m >= 0 and start_speed_mps >= 0, got starts = {self.starts}, algo = "
                              f"{self.algo}, start_steps = {self.start_steps}, steps = {self.steps}, start_distance_m = "
                              f"{self.start_distance_m}, start_speed_mps = {self.start_speed_mps}")
+        if not (math.isfinite(self.start_waveform_rms_deg) and self.start_waveform_rms_deg >= 0.0
+                and (self.starts > 1 or not self.start_waveform_rms_deg) and self.start_gait_episodes >= 1
+                and self.start_gait_seed >= 0):
+            raise InputError("start_waveform_rms_deg must be >= 0 (and > 0 needs starts > 1), start_gait_episodes "
+                             f">= 1 and start_gait_seed >= 0, got start_waveform_rms_deg = "
+                             f"{self.start_waveform_rms_deg}, starts = {self.starts}, start_gait_episodes = "
+                             f"{self.start_gait_episodes}, start_gait_seed = {self.start_gait_seed}")
         for name, minimum in (("episodes", 1), ("steps", 1), ("envs", 1), ("keep_checkpoints", 1),
                               ("log_every_steps", 1), ("torch_threads", 1), ("update_threads", 0)):
             if getattr(self, name) < minimum:

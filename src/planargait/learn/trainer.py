@@ -93,6 +93,9 @@ def start_config(config: TrainConfig, index: int) -> TrainConfig:
     if index:
         start.seed = int(np.random.SeedSequence([config.seed, index]).generate_state(1)[0] >> 1)
     start.starts, start.start_steps, start.start_distance_m, start.start_speed_mps = 1, 0, 0.0, 0.0
+    plain = TrainConfig()
+    start.start_waveform_rms_deg, start.start_gait_seed, start.start_gait_episodes = (
+        0.0, plain.start_gait_seed, plain.start_gait_episodes)
     return start
 
 
@@ -108,12 +111,23 @@ def start_travel(run: RunDir, start_steps: int, control_dt: float) -> tuple[floa
     return float(np.mean(distances)), float(np.mean(distances / (lengths * control_dt)))
 
 
+def start_waveform_rms_deg(run: RunDir, config: TrainConfig, seed: int, episodes: int) -> float:
+    """The start gate's measure of a trained start (``config``: its settings): the worst mean waveform RMS
+    (deg) of its newest checkpoint's policy over ``episodes`` deterministic episodes from reset seed ``seed``."""
+    from planargait.learn.policy import load_policy
+    from planargait.learn.rollout import policy_waveform_rms_deg
+
+    path, _ = run.latest_checkpoint()
+    return policy_waveform_rms_deg(load_policy(path), config, seed, episodes)
+
+
 def _keep_a_start(config: TrainConfig, run: RunDir, init, obs_dim: int, act_dim: int) -> dict | TrainResult:
     """Train the starts one after another (each resumable in ``starts/start-<k>``) until one goes
-    ``start_distance_m`` forward at ``start_speed_mps``, keep it (or the furthest, or with a speed set the
-    fastest) as the run's first checkpoint and metrics."""
+    ``start_distance_m`` forward at ``start_speed_mps`` (and, with ``start_waveform_rms_deg``, walks that
+    close to the human reference), keep it (or the furthest, or with a speed set the fastest, or with the
+    gait gate the most human of those that travelled) as the run's first checkpoint and metrics."""
     starts, kept = [], None
-    by_speed = config.start_speed_mps > 0.0
+    by_speed, by_gait = config.start_speed_mps > 0.0, config.start_waveform_rms_deg > 0.0
     for index in range(config.starts):
         folder, start = RunDir(run.layout.start(index)), start_config(config, index)
         trained = _train_start(start, folder, config.start_steps, init, obs_dim, act_dim)
@@ -122,18 +136,29 @@ def _keep_a_start(config: TrainConfig, run: RunDir, init, obs_dim: int, act_dim:
         distance, speed = start_travel(folder, config.start_steps, config.env.control_dt)
         starts.append({"start": index, "seed": start.seed, "env_steps": trained, "distance_m": distance,
                        "speed_mps": speed})
-        if ((config.start_distance_m or by_speed) and distance >= config.start_distance_m
-                and speed >= config.start_speed_mps):
+        travelled = distance >= config.start_distance_m and speed >= config.start_speed_mps
+        if by_gait and travelled:
+            starts[-1]["waveform_rms_deg"] = start_waveform_rms_deg(folder, start, config.start_gait_seed,
+                                                                    config.start_gait_episodes)
+        if ((config.start_distance_m or by_speed or by_gait) and travelled
+                and starts[-1].get("waveform_rms_deg", 0.0) <= config.start_waveform_rms_deg):
             kept = index
             break
+    judged = [i for i, s in enumerate(starts) if "waveform_rms_deg" in s]
+    if kept is None and judged:
+        kept = min(judged, key=lambda i: starts[i]["waveform_rms_deg"])
     if kept is None:
         kept = max(range(len(starts)), key=lambda i: starts[i]["speed_mps" if by_speed else "distance_m"])
     chosen = RunDir(run.layout.start(kept))
     path, checkpoint = chosen.latest_checkpoint()
     atomic_write_text(run.metrics_path, chosen.metrics_path.read_text())  # cut to the checkpoint's rows on load
+    summary = {"kept": kept, "start_steps": config.start_steps, "start_distance_m": config.start_distance_m,
+               "start_speed_mps": config.start_speed_mps}
+    if by_gait:
+        summary.update(start_waveform_rms_deg=config.start_waveform_rms_deg, start_gait_seed=config.start_gait_seed,
+                       start_gait_episodes=config.start_gait_episodes)
     atomic_write_text(run.layout.starts_summary, json.dumps({
-        "kept": kept, "start_steps": config.start_steps, "start_distance_m": config.start_distance_m,
-        "start_speed_mps": config.start_speed_mps,
+        **summary,
         "env_steps_dropped": sum(s["env_steps"] for s in starts if s["start"] != kept),
         "starts": [{k: (v if math.isfinite(v) else None) if isinstance(v, float) else v for k, v in s.items()}
                    for s in starts],
@@ -206,7 +231,7 @@ def default_run_dir(config: TrainConfig) -> Path:
 
 def _resume_checkpoint(run: RunDir, stored: TrainConfig, config: TrainConfig) -> dict | None:
     for name in ("algo", "preset", "seed", "reward_weights", "env", "starts", "start_steps", "start_distance_m",
-                 "start_speed_mps"):
+                 "start_speed_mps", "start_waveform_rms_deg", "start_gait_seed", "start_gait_episodes"):
         if getattr(stored, name) != getattr(config, name):
             raise InputError(
                 f"--resume {run.path}: {name} is {getattr(stored, name)!r} in the run, not {getattr(config, name)!r}; "

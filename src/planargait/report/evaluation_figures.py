@@ -100,7 +100,8 @@ def write_evaluation_figures(evaluation: Evaluation, folder: Path, source_run: P
 def _frames(evaluation: Evaluation, arrays: dict, seed: int, steps: list[int],
             size: tuple[int, int] = (480, 360)) -> dict[int, np.ndarray]:
     """Images of recorded steps: from the stored states, or by replaying the episode (older files)."""
-    from planargait.evaluate.rollout import render_states, run_episode
+    from planargait.evaluate.rollout import render_states
+    from planargait.learn.rollout import run_episode
 
     if "qpos" in arrays and "qvel" in arrays:
         return render_states(evaluation.config, arrays["qpos"], arrays["qvel"], steps, *size)

@@ -1,0 +1,87 @@
+"""Deterministic episodes of a policy and their gait reports: what ``planargait evaluate`` writes, and what
+the start gate of a run with ``starts`` > 1 reads (``start_waveform_rms_deg``)."""
+
+from __future__ import annotations
+
+import math
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from planargait.gait.angles import SEGMENT_NAMES
+from planargait.gait.report import GaitReport, gait_report
+from planargait.gait.trajectory import load_trajectory, recording_from_trajectory
+from planargait.learn.config import TrainConfig
+from planargait.learn.environments import make_env
+from planargait.learn.policy import LoadedPolicy
+
+
+def run_episode(policy: LoadedPolicy, config: TrainConfig, seed: int, path: Path | None = None,
+                render_steps: set[int] | None = None,
+                width: int = 480, height: int = 360) -> dict[str, Any]:
+    """One deterministic episode; optionally records it and renders chosen steps.
+
+    Returns ``{"steps", "terminated", "return", "frames": {step: image}}``; step 0
+    is the state after reset.
+    """
+    from planargait.sim import TrajectoryRecorder
+
+    render = bool(render_steps)
+    env = make_env(config, render_mode="rgb_array" if render else None, width=width, height=height)
+    if path is not None:
+        env = TrajectoryRecorder(env, path)
+    frames: dict[int, np.ndarray] = {}
+    total = 0.0
+    steps = 0
+    terminated = False
+    try:
+        obs, _ = env.reset(seed=seed)
+        _maybe_render(env, 0, render_steps, frames)
+        while True:
+            obs, reward, terminated, truncated, _ = env.step(policy.act(obs, deterministic=True))
+            steps += 1
+            total += float(reward)
+            _maybe_render(env, steps, render_steps, frames)
+            if terminated or truncated:
+                break
+    finally:
+        env.close()
+    return {"steps": steps, "terminated": bool(terminated), "return": total, "frames": frames}
+
+
+def _maybe_render(env, step: int, render_steps, frames: dict) -> None:
+    if render_steps and step in render_steps:
+        frames[step] = env.render()
+
+
+def episode_report(policy: LoadedPolicy, config: TrainConfig, seed: int, path: Path,
+                   source: str | None = None) -> tuple[dict[str, Any], GaitReport]:
+    """One deterministic episode recorded to ``path`` (a trajectory.npz), and its gait report (named
+    ``source``, by default the path)."""
+    outcome = run_episode(policy, config, seed, path)
+    recording = recording_from_trajectory(load_trajectory(path), source=str(source or path),
+                                          min_hold_steps=config.env.min_hold_steps)
+    return outcome, gait_report(recording, require_cycles=False)
+
+
+def worst_waveform_rms_deg(reports: list[GaitReport]) -> float:
+    """The largest, over legs and segments (thigh, shank, foot), of the mean over the reports of the
+    cycle-mean waveform's RMS against the human reference (deg); inf if a report's leg has none (no cycle)."""
+    worst = 0.0
+    for leg in ("left", "right"):
+        for segment in SEGMENT_NAMES:
+            values = [(report.legs[leg].waveform_rms_deg or {}).get(segment) for report in reports]
+            if not values or any(v is None or not math.isfinite(v) for v in values):
+                return math.inf
+            worst = max(worst, float(np.mean(values)))
+    return worst
+
+
+def policy_waveform_rms_deg(policy: LoadedPolicy, config: TrainConfig, seed: int, episodes: int) -> float:
+    """:func:`worst_waveform_rms_deg` of ``episodes`` deterministic episodes from reset seed ``seed``."""
+    with tempfile.TemporaryDirectory(prefix="planargait-gate-") as folder:
+        reports = [episode_report(policy, config, seed + i, Path(folder) / f"episode_{i}.npz")[1]
+                   for i in range(episodes)]
+    return worst_waveform_rms_deg(reports)

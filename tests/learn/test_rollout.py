@@ -1,0 +1,42 @@
+"""Deterministic episodes and the start gate's measure (learn/rollout.py)."""
+
+import math
+from types import SimpleNamespace
+
+import pytest
+
+from planargait.learn.rollout import policy_waveform_rms_deg, worst_waveform_rms_deg
+
+
+def _report(left: dict, right: dict):
+    return SimpleNamespace(legs={"left": SimpleNamespace(waveform_rms_deg=left),
+                                 "right": SimpleNamespace(waveform_rms_deg=right)})
+
+
+def test_the_worst_waveform_rms_is_the_largest_mean_over_reports():
+    first = _report({"thigh": 10.0, "shank": 5.0, "foot": 8.0}, {"thigh": 9.0, "shank": 4.0, "foot": 30.0})
+    second = _report({"thigh": 20.0, "shank": 5.0, "foot": 8.0}, {"thigh": 9.0, "shank": 4.0, "foot": 26.0})
+    assert worst_waveform_rms_deg([first, second]) == pytest.approx(28.0)
+    assert worst_waveform_rms_deg([first]) == pytest.approx(30.0)
+    no_cycle = _report(None, {"thigh": 1.0, "shank": 1.0, "foot": 1.0})
+    assert worst_waveform_rms_deg([first, no_cycle]) == math.inf
+    assert worst_waveform_rms_deg([]) == math.inf
+
+
+def test_the_gate_measure_is_the_worst_of_what_the_evaluation_reports(tmp_path):
+    import json
+
+    from planargait.evaluate import evaluate_policy
+    from planargait.learn import load_policy
+    from planargait.learn.config import apply_overrides
+    from planargait.learn.shipped import resolve_policy_source
+
+    source = resolve_policy_source("humanlike-kinematic-ppo")
+    policy = load_policy(source)
+    config = apply_overrides(policy.config, ["env.max_episode_steps=300"])
+    gate = policy_waveform_rms_deg(policy, config, seed=500, episodes=2)
+    evaluate_policy(source, out=tmp_path / "e", episodes=2, seed=500, overrides=["env.max_episode_steps=300"])
+    legs = json.loads((tmp_path / "e" / "gait.json").read_text())["legs"]
+    worst = max(value for leg in legs.values() for value in leg["waveform_rms_deg"].values())
+    assert math.isfinite(gate) and gate == pytest.approx(worst)
+    assert policy_waveform_rms_deg(policy, config, seed=500, episodes=2) == gate
