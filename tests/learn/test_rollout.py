@@ -18,8 +18,10 @@ def test_the_worst_waveform_rms_is_the_largest_mean_over_reports():
     second = _report({"thigh": 20.0, "shank": 5.0, "foot": 8.0}, {"thigh": 9.0, "shank": 4.0, "foot": 26.0})
     assert worst_waveform_rms_deg([first, second]) == pytest.approx(28.0)
     assert worst_waveform_rms_deg([first]) == pytest.approx(30.0)
-    no_cycle = _report(None, {"thigh": 1.0, "shank": 1.0, "foot": 1.0})
-    assert worst_waveform_rms_deg([first, no_cycle]) == math.inf
+    fell_early = _report(None, {"thigh": 1.0, "shank": 1.0, "foot": 1.0})
+    assert worst_waveform_rms_deg([first, fell_early]) == pytest.approx(30.0 / 2 + 0.5)  # left out on the left
+    assert worst_waveform_rms_deg([first, second, _report(None, None)]) == pytest.approx(28.0)
+    assert worst_waveform_rms_deg([fell_early]) == math.inf
     assert worst_waveform_rms_deg([]) == math.inf
 
 

@@ -68,12 +68,15 @@ def episode_report(policy: LoadedPolicy, config: TrainConfig, seed: int, path: P
 
 def worst_waveform_rms_deg(reports: list[GaitReport]) -> float:
     """The largest, over legs and segments (thigh, shank, foot), of the mean over the reports of the
-    cycle-mean waveform's RMS against the human reference (deg); inf if a report's leg has none (no cycle)."""
+    cycle-mean waveform's RMS against the human reference (deg). As in the evaluation's means, a report
+    whose leg has no waveform (an episode that fell before a whole cycle) is left out; inf if none has one."""
     worst = 0.0
     for leg in ("left", "right"):
         for segment in SEGMENT_NAMES:
-            values = [(report.legs[leg].waveform_rms_deg or {}).get(segment) for report in reports]
-            if not values or any(v is None or not math.isfinite(v) for v in values):
+            values = [value for report in reports
+                      if (value := (report.legs[leg].waveform_rms_deg or {}).get(segment)) is not None
+                      and math.isfinite(value)]
+            if not values:
                 return math.inf
             worst = max(worst, float(np.mean(values)))
     return worst
