@@ -72,7 +72,10 @@ def _milestones(metrics: dict[str, np.ndarray] | None) -> str:
     if starts:
         key, unit, digits = ("speed_mps", "m/s", 2) if starts.get("start_speed_mps") else ("distance_m", "m", 1)
         values = ", ".join("n/a" if s[key] is None else f"{s[key]:.{digits}f}" for s in starts["starts"])
-        cell = f"start {starts['kept']} kept ({values} {unit} at {starts['start_steps'] / 1e6:.2f}M), {cell}"
+        judged = [s["waveform_rms_deg"] for s in starts["starts"] if "waveform_rms_deg" in s]  # the gait gate
+        gait = ("; worst waveform RMS " + ", ".join("n/a" if v is None else f"{v:.0f}" for v in judged) + " deg"
+                if judged else "")
+        cell = f"start {starts['kept']} kept ({values} {unit}{gait} at {starts['start_steps'] / 1e6:.2f}M), {cell}"
     stand = metrics.get("stand_step")  # scales_until_stand's end, where a run has one
     if stand is None or not np.isfinite(stand).any():
         return cell

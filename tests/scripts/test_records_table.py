@@ -15,3 +15,8 @@ def test_milestones_name_the_gate_the_first_full_episode_and_the_kept_start(load
                          "starts": [{"distance_m": 3.0, "speed_mps": 0.504}, {"distance_m": 9.0, "speed_mps": 0.67},
                                     {"distance_m": None, "speed_mps": None}]}
     assert script._milestones(metrics) == "start 2 kept (0.50, 0.67, n/a m/s at 0.80M), 0.28M / 0.30M"
+    metrics["starts"]["starts"][1]["waveform_rms_deg"] = 31.02
+    metrics["starts"]["starts"].append({"distance_m": 9.0, "speed_mps": 1.08, "waveform_rms_deg": 11.8})
+    metrics["starts"]["kept"] = 3
+    assert script._milestones(metrics) == ("start 3 kept (0.50, 0.67, n/a, 1.08 m/s; worst waveform RMS 31, 12 deg "
+                                           "at 0.80M), 0.28M / 0.30M")
