@@ -5,12 +5,13 @@ from types import SimpleNamespace
 
 import pytest
 
-from planargait.learn.rollout import policy_waveform_rms_deg, worst_waveform_rms_deg
+from planargait.learn.rollout import gait_gate_measures, worst_pv3_percent, worst_waveform_rms_deg
 
 
-def _report(left: dict, right: dict):
-    return SimpleNamespace(legs={"left": SimpleNamespace(waveform_rms_deg=left),
-                                 "right": SimpleNamespace(waveform_rms_deg=right)})
+def _report(left: dict | None, right: dict | None, pv3: tuple = (None, None)):
+    return SimpleNamespace(legs={
+        leg: SimpleNamespace(waveform_rms_deg=rms, pv=None if value is None else [80.0, 20.0 - value, value])
+        for leg, rms, value in (("left", left, pv3[0]), ("right", right, pv3[1]))})
 
 
 def test_the_worst_waveform_rms_is_the_largest_mean_over_reports():
@@ -25,6 +26,13 @@ def test_the_worst_waveform_rms_is_the_largest_mean_over_reports():
     assert worst_waveform_rms_deg([]) == math.inf
 
 
+def test_the_worst_pv3_is_the_larger_leg_mean():
+    reports = [_report(None, None, (2.0, 3.0)), _report(None, None, (4.0, 2.0)), _report(None, None, (None, 9.0))]
+    assert worst_pv3_percent(reports) == pytest.approx(max(3.0, (3.0 + 2.0 + 9.0) / 3))
+    assert worst_pv3_percent(reports[:2]) == pytest.approx(3.0)
+    assert worst_pv3_percent([_report(None, None, (None, 1.0))]) == math.inf
+
+
 def test_the_gate_measure_is_the_worst_of_what_the_evaluation_reports(tmp_path):
     import json
 
@@ -36,9 +44,10 @@ def test_the_gate_measure_is_the_worst_of_what_the_evaluation_reports(tmp_path):
     source = resolve_policy_source("humanlike-kinematic-ppo")
     policy = load_policy(source)
     config = apply_overrides(policy.config, ["env.max_episode_steps=300"])
-    gate = policy_waveform_rms_deg(policy, config, seed=500, episodes=2)
+    gate = gait_gate_measures(policy, config, seed=500, episodes=2)
     evaluate_policy(source, out=tmp_path / "e", episodes=2, seed=500, overrides=["env.max_episode_steps=300"])
     legs = json.loads((tmp_path / "e" / "gait.json").read_text())["legs"]
     worst = max(value for leg in legs.values() for value in leg["waveform_rms_deg"].values())
-    assert math.isfinite(gate) and gate == pytest.approx(worst)
-    assert policy_waveform_rms_deg(policy, config, seed=500, episodes=2) == gate
+    assert math.isfinite(gate["waveform_rms_deg"]) and gate["waveform_rms_deg"] == pytest.approx(worst)
+    assert gate["pv3_percent"] == pytest.approx(max(leg["pv"][2] for leg in legs.values()))
+    assert gait_gate_measures(policy, config, seed=500, episodes=2) == gate

@@ -649,39 +649,42 @@ def test_a_start_is_kept_on_its_speed_or_the_fastest(tmp_path, monkeypatch, spee
     assert len(summary["starts"]) == (2 if max(speeds) >= 0.8 else 3)
 
 
-@pytest.mark.parametrize("speeds, rms, kept, judged", [
-    ([0.9, 0.9, 0.9], [30.0, 20.0, 10.0], 1, [0, 1]),  # the first that travels and walks near the human
-    ([0.1, 0.9, 0.9], [None, 40.0, 35.0], 2, [1, 2]),  # none walks near: the most human of those that travelled
-    ([0.1, 0.2, 0.3], [None, None, None], 2, []),  # none travels: the fastest, and no gait is judged
+@pytest.mark.parametrize("speeds, rms, pv3, kept, judged", [
+    ([0.9, 0.9, 0.9], [30.0, 20.0, 10.0], [1.0, 2.0, 2.0], 1, [0, 1]),  # the first to travel and walk near the human
+    ([0.9, 0.9, 0.9], [20.0, 20.0, 10.0], [3.5, 3.0, 2.0], 2, [0, 1, 2]),  # the waveforms pass, PV3 does not
+    ([0.1, 0.9, 0.9], [None, 40.0, 35.0], [1.0, 1.0, 1.0], 2, [1, 2]),  # none is near: the most human that travelled
+    ([0.1, 0.2, 0.3], [None, None, None], [None, None, None], 2, []),  # none travels: the fastest, none judged
 ])
-def test_a_start_is_kept_on_its_gait_too(tmp_path, monkeypatch, speeds, rms, kept, judged):
+def test_a_start_is_kept_on_its_gait_too(tmp_path, monkeypatch, speeds, rms, pv3, kept, judged):
     from planargait.learn import trainer
 
     travels, calls = iter([(9.0, v) for v in speeds]), []
 
     def gate(run, config, seed, episodes):
         index = int(run.path.name.rsplit("-", 1)[1])
-        calls.append((index, seed, episodes, config.starts, config.start_waveform_rms_deg))
-        return rms[index]
+        calls.append((index, seed, episodes, config.starts, config.start_waveform_rms_deg, config.start_pv3_percent))
+        return {"waveform_rms_deg": rms[index], "pv3_percent": pv3[index]}
 
     monkeypatch.setattr(trainer, "start_travel", lambda run, steps, dt: next(travels))
-    monkeypatch.setattr(trainer, "start_waveform_rms_deg", gate)
-    result = train(_starts_config("start_speed_mps=0.8", "start_waveform_rms_deg=25", "start_gait_seed=7",
-                                  "start_gait_episodes=2"), out=tmp_path / "run")
+    monkeypatch.setattr(trainer, "start_gait", gate)
+    result = train(_starts_config("start_speed_mps=0.8", "start_waveform_rms_deg=25", "start_pv3_percent=2.9",
+                                  "start_gait_seed=7", "start_gait_episodes=2"), out=tmp_path / "run")
     summary = json.loads(result.run.layout.starts_summary.read_text())
-    assert summary["kept"] == kept and summary["start_waveform_rms_deg"] == 25.0
-    assert [c[0] for c in calls] == judged and all(c[1:] == (7, 2, 1, 0.0) for c in calls)
-    assert [s.get("waveform_rms_deg") for s in summary["starts"]] == [rms[i] if i in judged else None
-                                                                        for i in range(len(summary["starts"]))]
+    assert summary["kept"] == kept and (summary["start_waveform_rms_deg"], summary["start_pv3_percent"]) == (25.0, 2.9)
+    assert [c[0] for c in calls] == judged and all(c[1:] == (7, 2, 1, 0.0, 0.0) for c in calls)
+    assert [(s.get("waveform_rms_deg"), s.get("pv3_percent")) for s in summary["starts"]] == [
+        (rms[i], pv3[i]) if i in judged else (None, None) for i in range(len(summary["starts"]))]
     assert result.finished and result.counters["env_steps"] == 2048
 
 
 def test_the_gait_gate_needs_starts_and_sane_settings():
-    for bad in (["start_waveform_rms_deg=-1"], ["start_gait_episodes=0"], ["start_gait_seed=-3"]):
-        with pytest.raises(InputError, match="start_waveform_rms_deg must be >= 0"):
+    for bad in (["start_waveform_rms_deg=-1"], ["start_pv3_percent=-2"], ["start_gait_episodes=0"],
+                ["start_gait_seed=-3"]):
+        with pytest.raises(InputError, match="start_waveform_rms_deg and start_pv3_percent must be >= 0"):
             _starts_config(*bad)
-    with pytest.raises(InputError, match="needs starts > 1"):
-        apply_overrides(TrainConfig(), ["start_waveform_rms_deg=20"])
+    for gate in ("start_waveform_rms_deg=20", "start_pv3_percent=2.9"):
+        with pytest.raises(InputError, match="needs starts > 1"):
+            apply_overrides(TrainConfig(), [gate])
 
 
 def test_a_start_that_goes_far_enough_is_kept_at_once(tmp_path, monkeypatch):

@@ -210,9 +210,13 @@ class TrainConfig:
                                             "this (deg) for each segment and leg; if none is, the one of those that "
                                             "met the travel test with the lowest worst RMS (0: off). Speed does not "
                                             "tell a walker that swings its leg early from a near-human one")
-    start_gait_seed: int = _f(500, "ppo/sac, with start_waveform_rms_deg: the first reset seed of the gate's "
-                                   "episodes (validation seeds, not the held-out 1000-1019)")
-    start_gait_episodes: int = _f(5, "ppo/sac, with start_waveform_rms_deg: the gate's episodes")
+    start_pv3_percent: float = _f(0.0, "ppo/sac, with starts > 1: like start_waveform_rms_deg (and with it, if both "
+                                       "are set), a start is kept only if its worst leg's mean PV3 (%) over the "
+                                       "same episodes is at most this (0: off). A second stage does not move the "
+                                       "PV3 a first stage settles on")
+    start_gait_seed: int = _f(500, "ppo/sac, with a gait gate (start_waveform_rms_deg, start_pv3_percent): the "
+                                   "first reset seed of its episodes (validation seeds, not the held-out 1000-1019)")
+    start_gait_episodes: int = _f(5, "ppo/sac, with a gait gate: its episodes")
     assist_steps: int = _f(0, "ppo/sac: env steps over which env.assist_pitch_gains' torque on the torso falls "
                               "linearly from full to none (0: no assistance). It is full until the ramp starts (at "
                               "ramp_after_episode_length's gate, if any), then falls: the walker learns to step "
@@ -282,13 +286,14 @@ class TrainConfig:
                              f"start_distance_m >= 0 and start_speed_mps >= 0, got starts = {self.starts}, algo = "
                              f"{self.algo}, start_steps = {self.start_steps}, steps = {self.steps}, start_distance_m = "
                              f"{self.start_distance_m}, start_speed_mps = {self.start_speed_mps}")
-        if not (math.isfinite(self.start_waveform_rms_deg) and self.start_waveform_rms_deg >= 0.0
-                and (self.starts > 1 or not self.start_waveform_rms_deg) and self.start_gait_episodes >= 1
-                and self.start_gait_seed >= 0):
-            raise InputError("start_waveform_rms_deg must be >= 0 (and > 0 needs starts > 1), start_gait_episodes "
-                             f">= 1 and start_gait_seed >= 0, got start_waveform_rms_deg = "
-                             f"{self.start_waveform_rms_deg}, starts = {self.starts}, start_gait_episodes = "
-                             f"{self.start_gait_episodes}, start_gait_seed = {self.start_gait_seed}")
+        gates = (self.start_waveform_rms_deg, self.start_pv3_percent)
+        if not (all(math.isfinite(v) and v >= 0.0 for v in gates) and (self.starts > 1 or not any(gates))
+                and self.start_gait_episodes >= 1 and self.start_gait_seed >= 0):
+            raise InputError("start_waveform_rms_deg and start_pv3_percent must be >= 0 (and > 0 needs starts > 1), "
+                             "start_gait_episodes >= 1 and start_gait_seed >= 0, got start_waveform_rms_deg = "
+                             f"{self.start_waveform_rms_deg}, start_pv3_percent = {self.start_pv3_percent}, starts = "
+                             f"{self.starts}, start_gait_episodes = {self.start_gait_episodes}, start_gait_seed = "
+                             f"{self.start_gait_seed}")
         for name, minimum in (("episodes", 1), ("steps", 1), ("envs", 1), ("keep_checkpoints", 1),
                               ("log_every_steps", 1), ("torch_threads", 1), ("update_threads", 0)):
             if getattr(self, name) < minimum:

@@ -1,5 +1,5 @@
 """Deterministic episodes of a policy and their gait reports: what ``planargait evaluate`` writes, and what
-the start gate of a run with ``starts`` > 1 reads (``start_waveform_rms_deg``)."""
+the start gate of a run with ``starts`` > 1 reads (``start_waveform_rms_deg``, ``start_pv3_percent``)."""
 
 from __future__ import annotations
 
@@ -82,9 +82,23 @@ def worst_waveform_rms_deg(reports: list[GaitReport]) -> float:
     return worst
 
 
-def policy_waveform_rms_deg(policy: LoadedPolicy, config: TrainConfig, seed: int, episodes: int) -> float:
-    """:func:`worst_waveform_rms_deg` of ``episodes`` deterministic episodes from reset seed ``seed``."""
+def worst_pv3_percent(reports: list[GaitReport]) -> float:
+    """The larger, over legs, of the mean over the reports of PV3 (%, the third principal component's share of
+    the elevation angles' variance); a report whose leg has no PV3 is left out; inf if none has one."""
+    worst = 0.0
+    for leg in ("left", "right"):
+        values = [report.legs[leg].pv[2] for report in reports
+                  if report.legs[leg].pv is not None and math.isfinite(report.legs[leg].pv[2])]
+        if not values:
+            return math.inf
+        worst = max(worst, float(np.mean(values)))
+    return worst
+
+
+def gait_gate_measures(policy: LoadedPolicy, config: TrainConfig, seed: int, episodes: int) -> dict[str, float]:
+    """:func:`worst_waveform_rms_deg` (``waveform_rms_deg``) and :func:`worst_pv3_percent` (``pv3_percent``)
+    of ``episodes`` deterministic episodes from reset seed ``seed``."""
     with tempfile.TemporaryDirectory(prefix="planargait-gate-") as folder:
         reports = [episode_report(policy, config, seed + i, Path(folder) / f"episode_{i}.npz")[1]
                    for i in range(episodes)]
-    return worst_waveform_rms_deg(reports)
+    return {"waveform_rms_deg": worst_waveform_rms_deg(reports), "pv3_percent": worst_pv3_percent(reports)}

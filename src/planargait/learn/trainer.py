@@ -94,8 +94,8 @@ def start_config(config: TrainConfig, index: int) -> TrainConfig:
         start.seed = int(np.random.SeedSequence([config.seed, index]).generate_state(1)[0] >> 1)
     start.starts, start.start_steps, start.start_distance_m, start.start_speed_mps = 1, 0, 0.0, 0.0
     plain = TrainConfig()
-    start.start_waveform_rms_deg, start.start_gait_seed, start.start_gait_episodes = (
-        0.0, plain.start_gait_seed, plain.start_gait_episodes)
+    start.start_waveform_rms_deg, start.start_pv3_percent = 0.0, 0.0
+    start.start_gait_seed, start.start_gait_episodes = plain.start_gait_seed, plain.start_gait_episodes
     return start
 
 
@@ -111,14 +111,15 @@ def start_travel(run: RunDir, start_steps: int, control_dt: float) -> tuple[floa
     return float(np.mean(distances)), float(np.mean(distances / (lengths * control_dt)))
 
 
-def start_waveform_rms_deg(run: RunDir, config: TrainConfig, seed: int, episodes: int) -> float:
-    """The start gate's measure of a trained start (``config``: its settings): the worst mean waveform RMS
-    (deg) of its newest checkpoint's policy over ``episodes`` deterministic episodes from reset seed ``seed``."""
+def start_gait(run: RunDir, config: TrainConfig, seed: int, episodes: int) -> dict[str, float]:
+    """The start gate's measures of a trained start (``config``: its settings): the worst mean waveform RMS
+    (deg) and PV3 (%) of its newest checkpoint's policy over ``episodes`` deterministic episodes from reset
+    seed ``seed`` (:func:`planargait.learn.rollout.gait_gate_measures`)."""
     from planargait.learn.policy import load_policy
-    from planargait.learn.rollout import policy_waveform_rms_deg
+    from planargait.learn.rollout import gait_gate_measures
 
     path, _ = run.latest_checkpoint()
-    return policy_waveform_rms_deg(load_policy(path), config, seed, episodes)
+    return gait_gate_measures(load_policy(path), config, seed, episodes)
 
 
 def _keep_a_start(config: TrainConfig, run: RunDir, init, obs_dim: int, act_dim: int) -> dict | TrainResult:
@@ -127,7 +128,8 @@ def _keep_a_start(config: TrainConfig, run: RunDir, init, obs_dim: int, act_dim:
     close to the human reference), keep it (or the furthest, or with a speed set the fastest, or with the
     gait gate the most human of those that travelled) as the run's first checkpoint and metrics."""
     starts, kept = [], None
-    by_speed, by_gait = config.start_speed_mps > 0.0, config.start_waveform_rms_deg > 0.0
+    by_speed = config.start_speed_mps > 0.0
+    by_gait = config.start_waveform_rms_deg > 0.0 or config.start_pv3_percent > 0.0
     for index in range(config.starts):
         folder, start = RunDir(run.layout.start(index)), start_config(config, index)
         trained = _train_start(start, folder, config.start_steps, init, obs_dim, act_dim)
@@ -138,15 +140,13 @@ def _keep_a_start(config: TrainConfig, run: RunDir, init, obs_dim: int, act_dim:
                        "speed_mps": speed})
         travelled = distance >= config.start_distance_m and speed >= config.start_speed_mps
         if by_gait and travelled:
-            starts[-1]["waveform_rms_deg"] = start_waveform_rms_deg(folder, start, config.start_gait_seed,
-                                                                    config.start_gait_episodes)
-        if ((config.start_distance_m or by_speed or by_gait) and travelled
-                and starts[-1].get("waveform_rms_deg", 0.0) <= config.start_waveform_rms_deg):
+            starts[-1].update(start_gait(folder, start, config.start_gait_seed, config.start_gait_episodes))
+        if (config.start_distance_m or by_speed or by_gait) and travelled and _gait_passes(starts[-1], config):
             kept = index
             break
     judged = [i for i, s in enumerate(starts) if "waveform_rms_deg" in s]
     if kept is None and judged:
-        kept = min(judged, key=lambda i: starts[i]["waveform_rms_deg"])
+        kept = min(judged, key=lambda i: (starts[i]["waveform_rms_deg"], starts[i]["pv3_percent"]))
     if kept is None:
         kept = max(range(len(starts)), key=lambda i: starts[i]["speed_mps" if by_speed else "distance_m"])
     chosen = RunDir(run.layout.start(kept))
@@ -155,8 +155,8 @@ def _keep_a_start(config: TrainConfig, run: RunDir, init, obs_dim: int, act_dim:
     summary = {"kept": kept, "start_steps": config.start_steps, "start_distance_m": config.start_distance_m,
                "start_speed_mps": config.start_speed_mps}
     if by_gait:
-        summary.update(start_waveform_rms_deg=config.start_waveform_rms_deg, start_gait_seed=config.start_gait_seed,
-                       start_gait_episodes=config.start_gait_episodes)
+        summary.update(start_waveform_rms_deg=config.start_waveform_rms_deg, start_pv3_percent=config.start_pv3_percent,
+                       start_gait_seed=config.start_gait_seed, start_gait_episodes=config.start_gait_episodes)
     atomic_write_text(run.layout.starts_summary, json.dumps({
         **summary,
         "env_steps_dropped": sum(s["env_steps"] for s in starts if s["start"] != kept),
@@ -166,6 +166,14 @@ def _keep_a_start(config: TrainConfig, run: RunDir, init, obs_dim: int, act_dim:
     # Last: a checkpoint in the run marks the choice made, and a resume continues from it.
     atomic_write_bytes(run.checkpoints_path / path.name, path.read_bytes())
     return checkpoint
+
+
+def _gait_passes(start: dict, config: TrainConfig) -> bool:
+    """Whether a start passes the gait gates that are on (a start not judged passes)."""
+    if "waveform_rms_deg" not in start:
+        return True
+    return ((not config.start_waveform_rms_deg or start["waveform_rms_deg"] <= config.start_waveform_rms_deg)
+            and (not config.start_pv3_percent or start["pv3_percent"] <= config.start_pv3_percent))
 
 
 def _train_start(config: TrainConfig, folder: RunDir, start_steps: int, init, obs_dim: int,
@@ -231,7 +239,8 @@ def default_run_dir(config: TrainConfig) -> Path:
 
 def _resume_checkpoint(run: RunDir, stored: TrainConfig, config: TrainConfig) -> dict | None:
     for name in ("algo", "preset", "seed", "reward_weights", "env", "starts", "start_steps", "start_distance_m",
-                 "start_speed_mps", "start_waveform_rms_deg", "start_gait_seed", "start_gait_episodes"):
+                 "start_speed_mps", "start_waveform_rms_deg", "start_pv3_percent", "start_gait_seed",
+                 "start_gait_episodes"):
         if getattr(stored, name) != getattr(config, name):
             raise InputError(
                 f"--resume {run.path}: {name} is {getattr(stored, name)!r} in the run, not {getattr(config, name)!r}; "
