@@ -124,9 +124,10 @@ def start_gait(run: RunDir, config: TrainConfig, seed: int, episodes: int) -> di
 
 def _keep_a_start(config: TrainConfig, run: RunDir, init, obs_dim: int, act_dim: int) -> dict | TrainResult:
     """Train the starts one after another (each resumable in ``starts/start-<k>``) until one goes
-    ``start_distance_m`` forward at ``start_speed_mps`` (and, with ``start_waveform_rms_deg``, walks that
-    close to the human reference), keep it (or the furthest, or with a speed set the fastest, or with the
-    gait gate the most human of those that travelled) as the run's first checkpoint and metrics."""
+    ``start_distance_m`` forward at ``start_speed_mps`` (and, with a gait gate, ``start_waveform_rms_deg``
+    and ``start_pv3_percent``, walks that near the human reference), keep it (or the furthest, or with a
+    speed set the fastest, or with a gait gate the most human of those that travelled) as the run's first
+    checkpoint and metrics."""
     starts, kept = [], None
     by_speed = config.start_speed_mps > 0.0
     by_gait = config.start_waveform_rms_deg > 0.0 or config.start_pv3_percent > 0.0
