@@ -66,33 +66,32 @@ def episode_report(policy: LoadedPolicy, config: TrainConfig, seed: int, path: P
     return outcome, gait_report(recording, require_cycles=False)
 
 
-def worst_waveform_rms_deg(reports: list[GaitReport]) -> float:
-    """The largest, over legs and segments (thigh, shank, foot), of the mean over the reports of the
-    cycle-mean waveform's RMS against the human reference (deg). As in the evaluation's means, a report
-    whose leg has no waveform (an episode that fell before a whole cycle) is left out; inf if none has one."""
+def _worst_mean(reports: list[GaitReport], measures) -> float:
+    """The largest, over legs and ``measures`` (each a leg report -> value or None), of the mean over the
+    reports; a report without the value is left out; inf if none has it."""
     worst = 0.0
     for leg in ("left", "right"):
-        for segment in SEGMENT_NAMES:
+        for measure in measures:
             values = [value for report in reports
-                      if (value := (report.legs[leg].waveform_rms_deg or {}).get(segment)) is not None
-                      and math.isfinite(value)]
+                      if (value := measure(report.legs[leg])) is not None and math.isfinite(value)]
             if not values:
                 return math.inf
             worst = max(worst, float(np.mean(values)))
     return worst
 
 
+def worst_waveform_rms_deg(reports: list[GaitReport]) -> float:
+    """The largest, over legs and segments (thigh, shank, foot), of the mean over the reports of the
+    cycle-mean waveform's RMS against the human reference (deg). As in the evaluation's means, a report
+    whose leg has no waveform (an episode that fell before a whole cycle) is left out; inf if none has one."""
+    return _worst_mean(reports, [lambda leg, segment=segment: (leg.waveform_rms_deg or {}).get(segment)
+                                 for segment in SEGMENT_NAMES])
+
+
 def worst_pv3_percent(reports: list[GaitReport]) -> float:
     """The larger, over legs, of the mean over the reports of PV3 (%, the third principal component's share of
     the elevation angles' variance); a report whose leg has no PV3 is left out; inf if none has one."""
-    worst = 0.0
-    for leg in ("left", "right"):
-        values = [report.legs[leg].pv[2] for report in reports
-                  if report.legs[leg].pv is not None and math.isfinite(report.legs[leg].pv[2])]
-        if not values:
-            return math.inf
-        worst = max(worst, float(np.mean(values)))
-    return worst
+    return _worst_mean(reports, [lambda leg: None if leg.pv is None else leg.pv[2]])
 
 
 def gait_gate_measures(policy: LoadedPolicy, config: TrainConfig, seed: int, episodes: int) -> dict[str, float]:
