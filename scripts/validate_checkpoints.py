@@ -3,8 +3,9 @@
 Usage: .venv/bin/python scripts/validate_checkpoints.py RUN [--seed 100] [--episodes 10] [--targets kinematics]
                                                          [--every 1] [--select OUT]
 
-Each checkpoint in RUN/checkpoints (with --every K, each K-th, counted back from the newest) is evaluated on the reset seeds SEED..SEED+EPISODES-1 (by default
-100-109: validation seeds, never the held-out 1000-1019 that records report) into
+Each checkpoint in RUN/checkpoints (with --every K, each K-th, counted back from the newest) is evaluated
+on the reset seeds SEED..SEED+EPISODES-1 (by default 100-109: validation seeds, never the held-out
+1000-1019 that records report) into
 RUN/validation-SEED-EPISODES/<checkpoint>/, reused when it is there. RUN/validation-SEED-EPISODES/
 validation.csv gets one row per checkpoint: its env steps, the targets it misses (--targets: kinematics,
 issue 15's, the default; walk, issue 6's and a walk's; humanlike, issue 6's alone: the sets of
