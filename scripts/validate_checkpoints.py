@@ -11,8 +11,9 @@ validation.csv gets one row per checkpoint: its env steps, the targets it misses
 issue 15's, the default; walk, issue 6's and a walk's; humanlike, issue 6's alone: the sets of
 planargait.evaluate.targets.TARGET_SETS), its falls, its mean waveform RMS, and how its gait moves along
 training: its speed, the start gate's two measures (the worst segment's and leg's waveform RMS, the worse
-leg's PV3) and the cycle-mean thigh elevation at 60 % of the cycle, over both legs (the human's is -13 deg,
-still behind the hip before toe off; a walker that swings early has it ahead). The chosen checkpoint
+leg's PV3), the cycle-mean thigh elevation at 60 % of the cycle, over both legs (the human's is -13 deg,
+still behind the hip before toe off; a walker that swings early has it ahead) and the torso's min and max
+pitch, the means of each episode's, as the torso target reads them. The chosen checkpoint
 misses the fewest targets, then falls least, then has the lowest mean RMS
 (planargait.evaluate.targets.target_rank); of equals, the later. With --select OUT, OUT becomes a run
 folder of it (as scripts/select_checkpoint.py makes), for scripts/record_run.py OUT NAME.
@@ -40,12 +41,15 @@ def _rounded(value: float | None) -> float | str:
 
 
 def gait_along_training(summary: GaitReport) -> dict[str, float | str]:
-    """The columns that follow a gait along training: speed, the start gate's measures, the thigh at 60 %."""
+    """The columns that follow a gait along training: speed, the start gate's measures, the thigh at 60 %,
+    the torso's pitch range (episode means of each episode's min and max, as the torso target reads them)."""
     thighs = [leg.waveform_deg["thigh"][60] for leg in summary.legs.values() if leg.waveform_deg]
     return {"speed_mps": _rounded(summary.speed_mps),
             "worst_waveform_rms_deg": _rounded(worst_waveform_rms_deg([summary])),
             "worst_pv3_percent": _rounded(worst_pv3_percent([summary])),
-            "thigh_at_60pct_deg": _rounded(sum(thighs) / len(thighs) if thighs else None)}
+            "thigh_at_60pct_deg": _rounded(sum(thighs) / len(thighs) if thighs else None),
+            "torso_pitch_min_deg": _rounded(summary.torso_pitch_min_deg),
+            "torso_pitch_max_deg": _rounded(summary.torso_pitch_max_deg)}
 
 
 def main() -> None:
@@ -95,7 +99,8 @@ def main() -> None:
     for row in rows:
         print(f"{'*' if row is best else ' '} {row['env_steps']:>9}  missed {row['targets_missed']:>2}  falls "
               f"{row['falls']:>2}  rms {row['mean_waveform_rms_deg']:6.2f} (worst {row['worst_waveform_rms_deg']})  pv3 "
-              f"{row['worst_pv3_percent']}  thigh at 60 % {row['thigh_at_60pct_deg']}  {row['missed']}")
+              f"{row['worst_pv3_percent']}  thigh at 60 % {row['thigh_at_60pct_deg']}  torso {row['torso_pitch_min_deg']}.."
+              f"{row['torso_pitch_max_deg']}  {row['missed']}")
     print(f"chosen: {best['checkpoint']} ({folder / 'validation.csv'})")
     if args.select is not None:
         steps = checkpoint_as_run(args.run, args.run / "checkpoints" / best["checkpoint"], args.select)

@@ -9,7 +9,7 @@ from planargait.gait.report import GaitReport
 RECORD = Path(__file__).resolve().parents[2] / "results/records/ppo-humanlike-pd28-fast-s2/evaluation/gait.json"
 
 
-def test_gait_along_training_reads_the_speed_the_gate_measures_and_the_thigh_at_60_percent(load_script):
+def test_gait_along_training_reads_the_speed_the_gate_measures_the_thigh_at_60_percent_and_the_torso(load_script):
     summary = GaitReport.load(RECORD)
     columns = load_script("validate_checkpoints").gait_along_training(summary)
     legs = summary.legs.values()
@@ -19,6 +19,8 @@ def test_gait_along_training_reads_the_speed_the_gate_measures_and_the_thigh_at_
         max(value for leg in legs for value in leg.waveform_rms_deg.values()), abs=0.005)
     assert columns["thigh_at_60pct_deg"] == pytest.approx(
         sum(leg.waveform_deg["thigh"][60] for leg in legs) / 2, abs=0.005)
+    assert (columns["torso_pitch_min_deg"], columns["torso_pitch_max_deg"]) == (
+        pytest.approx(summary.torso_pitch_min_deg, abs=0.005), pytest.approx(summary.torso_pitch_max_deg, abs=0.005))
 
 
 def test_a_checkpoint_without_cycles_leaves_the_gait_columns_empty(load_script):
