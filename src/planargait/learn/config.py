@@ -172,6 +172,10 @@ class TrainConfig:
                                 "the core that a vec_env = shared worker leaves idle while it waits")
     init_from: str = _f("", "ppo/sac warm start: the weights and observation normaliser of a policy.safetensors, run "
                             "folder or shipped walker name (same learner and network); counters start at 0")
+    train_episode_steps: int = _f(0, "time limit of the training episodes, control steps (0: the env's, "
+                                     "env.max_episode_steps or 1000); evaluations keep the env's. The walker meets "
+                                     "the standing reset once an episode: shorter episodes show it the launch "
+                                     "more often (a time-out is bootstrapped, not a fall)")
     reward_weights: dict = _f({}, "reward weight overrides by term name, e.g. planar = 5.0")
     ramp_terms: list = _f([], "ppo/sac: reward terms whose weights rise linearly from 0 to their value over the first "
                               "ramp_steps env steps (a walk is learnt first, then shaped)")
@@ -295,7 +299,8 @@ class TrainConfig:
                              f"{self.starts}, start_gait_episodes = {self.start_gait_episodes}, start_gait_seed = "
                              f"{self.start_gait_seed}")
         for name, minimum in (("episodes", 1), ("steps", 1), ("envs", 1), ("keep_checkpoints", 1),
-                              ("log_every_steps", 1), ("torch_threads", 1), ("update_threads", 0)):
+                              ("log_every_steps", 1), ("torch_threads", 1), ("update_threads", 0),
+                              ("train_episode_steps", 0)):
             if getattr(self, name) < minimum:
                 raise InputError(f"{name} must be >= {minimum}, got {getattr(self, name)}")
         if self.ppo.gamma_until_gate is not None and not (

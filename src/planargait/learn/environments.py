@@ -15,12 +15,16 @@ def make_env(config: TrainConfig, **extra: Any):
 
     weights = {term: float(weight) for term, weight in config.reward_weights.items()}
     limit = {} if config.env.max_episode_steps is None else {"max_episode_steps": config.env.max_episode_steps}
-    return make_walker(reward=config.preset, reward_weights=weights, config=config.env, **limit, **extra)
+    return make_walker(reward=config.preset, reward_weights=weights, config=config.env, **{**limit, **extra})
 
 
 def make_training_env(config: TrainConfig):
-    """The walker for training: without the gait sensing in ``info`` (faster) unless asked for."""
-    return make_env(config, **({} if config.env.gait_info is not None else {"gait_info": False}))
+    """The walker for training: without the gait sensing in ``info`` (faster) unless asked for, and with
+    ``train_episode_steps``' time limit where it has one."""
+    extra = {} if config.env.gait_info is not None else {"gait_info": False}
+    if config.train_episode_steps:
+        extra["max_episode_steps"] = config.train_episode_steps
+    return make_env(config, **extra)
 
 
 class TrainingEnvFactory:
