@@ -32,3 +32,11 @@ def test_train_episode_steps_cuts_the_training_episodes_and_not_the_evaluated_on
 def test_train_episode_steps_below_zero_is_refused():
     with pytest.raises(InputError, match="train_episode_steps must be >= 0"):
         TrainConfig(train_episode_steps=-1).validate()
+
+
+def test_a_ramp_gate_longer_than_the_training_episodes_is_refused():
+    with pytest.raises(InputError, match="can never be reached"):
+        TrainConfig(algo="ppo", train_episode_steps=250, ramp_after_episode_length=500, ramp_terms=["knee_range"],
+                    ramp_steps=1000).validate()
+    TrainConfig(algo="ppo", train_episode_steps=500, ramp_after_episode_length=500, ramp_terms=["knee_range"],
+                ramp_steps=1000).validate()

@@ -303,6 +303,10 @@ class TrainConfig:
                               ("train_episode_steps", 0)):
             if getattr(self, name) < minimum:
                 raise InputError(f"{name} must be >= {minimum}, got {getattr(self, name)}")
+        if self.train_episode_steps and self.ramp_after_episode_length > self.train_episode_steps:
+            raise InputError(f"ramp_after_episode_length = {self.ramp_after_episode_length} can never be reached in "
+                             f"training episodes of train_episode_steps = {self.train_episode_steps}; lower the gate "
+                             "or lengthen the episodes")
         if self.ppo.gamma_until_gate is not None and not (
                 0.0 < self.ppo.gamma_until_gate < 1.0 and self.algo == "ppo" and self.ramp_after_episode_length):
             raise InputError("ppo.gamma_until_gate must be in (0, 1), with algo ppo and a gate "
