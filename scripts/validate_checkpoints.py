@@ -29,7 +29,7 @@ from pathlib import Path
 
 from planargait.atomic import atomic_write_text
 from planargait.errors import InputError
-from planargait.evaluate.targets import TARGET_SETS, target_rank, unmet_targets
+from planargait.evaluate.targets import TARGET_SETS, target_rank, torso_pitch_reading, unmet_targets
 from planargait.gait.report import GaitReport
 from planargait.layout import EvaluationLayout, checkpoint_step
 from planargait.learn.rollout import worst_pv3_percent, worst_waveform_rms_deg
@@ -48,8 +48,7 @@ def gait_along_training(summary: GaitReport) -> dict[str, float | str]:
             "worst_waveform_rms_deg": _rounded(worst_waveform_rms_deg([summary])),
             "worst_pv3_percent": _rounded(worst_pv3_percent([summary])),
             "thigh_at_60pct_deg": _rounded(sum(thighs) / len(thighs) if thighs else None),
-            "torso_pitch_min_deg": _rounded(summary.torso_pitch_min_deg),
-            "torso_pitch_max_deg": _rounded(summary.torso_pitch_max_deg)}
+            **dict(zip(("torso_pitch_min_deg", "torso_pitch_max_deg"), map(_rounded, torso_pitch_reading(summary))))}
 
 
 def main() -> None:
@@ -99,8 +98,8 @@ def main() -> None:
     for row in rows:
         print(f"{'*' if row is best else ' '} {row['env_steps']:>9}  missed {row['targets_missed']:>2}  falls "
               f"{row['falls']:>2}  rms {row['mean_waveform_rms_deg']:6.2f} (worst {row['worst_waveform_rms_deg']})  pv3 "
-              f"{row['worst_pv3_percent']}  thigh at 60 % {row['thigh_at_60pct_deg']}  torso {row['torso_pitch_min_deg']}.."
-              f"{row['torso_pitch_max_deg']}  {row['missed']}")
+              f"{row['worst_pv3_percent']}  thigh at 60 % {row['thigh_at_60pct_deg']}  torso "
+              f"{row['torso_pitch_min_deg']}..{row['torso_pitch_max_deg']}  {row['missed']}")
     print(f"chosen: {best['checkpoint']} ({folder / 'validation.csv'})")
     if args.select is not None:
         steps = checkpoint_as_run(args.run, args.run / "checkpoints" / best["checkpoint"], args.select)

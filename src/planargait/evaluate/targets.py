@@ -101,7 +101,8 @@ def _waveform_target(segment: str) -> Target:
                   value, met)
 
 
-def _torso_pitch(summary: GaitReport) -> list:
+def torso_pitch_reading(summary: GaitReport) -> list:
+    """The torso's [min, max] pitch, as the torso target reads them."""
     return [summary.torso_pitch_min_deg, summary.torso_pitch_max_deg]
 
 
@@ -109,7 +110,7 @@ KINEMATIC_TARGETS: tuple[Target, ...] = (
     *(_waveform_target(segment) for segment in ("thigh", "shank", "foot")),
     Target("knee_peak", "knee flexion peak 45-75 deg, each leg", _per_leg("knee_peak_deg"),
            _both(lambda v: 45.0 <= v <= 75.0)),
-    Target("torso_pitch", "torso pitch within +-10 deg (its min and max; episode means)", _torso_pitch,
+    Target("torso_pitch", "torso pitch within +-10 deg (its min and max; episode means)", torso_pitch_reading,
            lambda v: all(x is not None for x in v) and -10.0 <= v[0] and v[1] <= 10.0),
 )
 """The kinematics issue's targets (SPEC 2.6): joints that move like a human's, not only events.
