@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import json
 import sys
+import tomllib
 from collections.abc import Callable
 from pathlib import Path
 
@@ -61,8 +62,11 @@ def _milestones(metrics: dict[str, np.ndarray] | None) -> str:
     if metrics is None:
         return ""
     steps = metrics["env_steps"]
-    full = np.flatnonzero(metrics["episode_length"] >= MAX_EPISODE_STEPS)
+    limit = metrics.get("train_episode_steps") or MAX_EPISODE_STEPS
+    full = np.flatnonzero(metrics["episode_length"] >= limit)
     first = f"{steps[full[0]] / 1e6:.2f}M" if full.size else "never"
+    if limit != MAX_EPISODE_STEPS:  # TrainConfig.train_episode_steps: the training episodes end sooner
+        first += f" (at its {limit}-step limit)"
     gate = metrics.get("ramp_start_step")
     if gate is None:  # trained before the gated ramp existed
         return f"n/a / {first}"
@@ -225,6 +229,8 @@ def _load(name: str) -> tuple[GaitReport, dict | None]:
     metrics = read_metrics(record.metrics)
     if metrics is not None and record.starts_summary.is_file():  # TrainConfig.starts: which start was kept
         metrics["starts"] = json.loads(record.starts_summary.read_text())
+    if metrics is not None and record.config.is_file():
+        metrics["train_episode_steps"] = int(tomllib.loads(record.config.read_text()).get("train_episode_steps", 0))
     return GaitReport.load(record.evaluation.gait), metrics
 
 

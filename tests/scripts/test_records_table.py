@@ -20,3 +20,12 @@ def test_milestones_name_the_gate_the_first_full_episode_and_the_kept_start(load
     metrics["starts"]["kept"] = 3
     assert script._milestones(metrics) == ("start 3 kept (0.50, 0.67, n/a, 1.08 m/s; worst waveform RMS 31, 12 deg "
                                            "at 0.80M), 0.28M / 0.30M")
+
+
+def test_a_run_with_shorter_training_episodes_counts_its_own_limit(load_script):
+    script = load_script("records_table")
+    metrics = {"env_steps": np.array([10_000.0, 20_000.0]), "episode_length": np.array([120.0, 250.0]),
+               "ramp_start_step": np.array([-1.0, -1.0])}
+    assert script._milestones(metrics) == "shut / never"
+    metrics["train_episode_steps"] = 250
+    assert script._milestones(metrics) == "shut / 0.02M (at its 250-step limit)"
