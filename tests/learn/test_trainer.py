@@ -713,3 +713,16 @@ def test_starts_resume_after_a_stop_between_them(tmp_path):
             _starts_config(*bad)
     with pytest.raises(InputError, match="starts must be >= 1"):
         apply_overrides(TrainConfig(), ["starts=2", "start_steps=10"])
+
+
+def test_checkpoint_every_steps_writes_one_checkpoint_past_each_multiple(tmp_path):
+    from planargait.layout import checkpoint_step
+
+    config = apply_overrides(TrainConfig(algo="ppo", steps=1024, envs=2, log_every_steps=64, checkpoint_every_s=1e9,
+                                         checkpoint_every_steps=256, keep_checkpoints=10), TINY_SB3)
+    result = train(config, out=tmp_path / "run")
+    steps = [checkpoint_step(path) for path in result.run.checkpoints()]
+    # one just past each multiple of 256 (the env steps advance 2 at a time), then the final one
+    assert [step // 256 for step in steps] == [1, 2, 3, 4] and all(step % 256 < 2 for step in steps)
+    with pytest.raises(InputError, match="checkpoint_every_steps must be >= 0"):
+        TrainConfig(checkpoint_every_steps=-1).validate()

@@ -165,6 +165,9 @@ class TrainConfig:
     vec_main_envs: int = _f(0, "vec_env = shared: envs stepped in this process (0: an equal share); fewer leave it "
                                "time for the policy and the update")
     checkpoint_every_s: float = _f(120.0, "write a checkpoint at least this often (wall seconds)")
+    checkpoint_every_steps: int = _f(0, "also write a checkpoint as the env steps pass each multiple of this (0: "
+                                        "off): checkpoints at the same steps on any machine, to choose one on "
+                                        "validation seeds (scripts/validate_checkpoints.py)")
     keep_checkpoints: int = _f(3, "how many checkpoints to keep")
     log_every_steps: int = _f(4096, "ppo/sac: one metrics.csv row per this many environment steps")
     torch_threads: int = _f(1, "torch threads (1 is fastest for these small MLPs)")
@@ -300,7 +303,7 @@ class TrainConfig:
                              f"{self.start_gait_seed}")
         for name, minimum in (("episodes", 1), ("steps", 1), ("envs", 1), ("keep_checkpoints", 1),
                               ("log_every_steps", 1), ("torch_threads", 1), ("update_threads", 0),
-                              ("train_episode_steps", 0)):
+                              ("train_episode_steps", 0), ("checkpoint_every_steps", 0)):
             if getattr(self, name) < minimum:
                 raise InputError(f"{name} must be >= {minimum}, got {getattr(self, name)}")
         if self.train_episode_steps and self.ramp_after_episode_length > self.train_episode_steps:

@@ -574,7 +574,7 @@ class ReinforceLearner:
                 counters["updates"] += 1
                 counters["env_steps"] += sum(e.length for e in episodes)
                 session.record(_row(counters, episodes, losses), advance=batch)
-                if session.checkpoint_due():
+                if session.checkpoint_due(counters["env_steps"]):
                     session.save_checkpoint(self.state_dict(), counters["env_steps"])
         finally:
             for closer in closers:

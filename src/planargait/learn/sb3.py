@@ -234,7 +234,7 @@ class _RunCallback(BaseCallback):
             self.write_row()
         if self.diverged:
             return False
-        if self.session.checkpoint_due():
+        if self.session.checkpoint_due(self.num_timesteps):
             self.session.save_checkpoint(self.learner.state_dict(), self.num_timesteps)
         return not self.session.stop.requested and not self.learner.start_done()
 

@@ -41,6 +41,7 @@ class TrainingSession:
         self._started = time.perf_counter()
         self._last_checkpoint = time.perf_counter()
         self._last_tb = 0.0
+        self._checkpoint_block: int | None = None  # env_steps // checkpoint_every_steps at the last checkpoint
         self.checkpoint_s = 0.0
 
     @property
@@ -64,7 +65,15 @@ class TrainingSession:
             self.bar.set_postfix(ret=f"{row['return']:.1f}", len=f"{row.get('episode_length', 0):.0f}", refresh=False)
         self.bar.update(advance)
 
-    def checkpoint_due(self) -> bool:
+    def checkpoint_due(self, env_steps: int) -> bool:
+        """Whether a checkpoint is due: ``checkpoint_every_s`` since the last, or ``env_steps`` past the next
+        multiple of ``checkpoint_every_steps``."""
+        every = self.config.checkpoint_every_steps
+        if every:
+            if self._checkpoint_block is None:
+                self._checkpoint_block = env_steps // every
+            if env_steps // every > self._checkpoint_block:
+                return True
         return time.perf_counter() - self._last_checkpoint >= self.config.checkpoint_every_s
 
     def save_checkpoint(self, state: dict[str, Any], step: int) -> None:
@@ -77,6 +86,8 @@ class TrainingSession:
         self.run.save_checkpoint(state, step, self.config.keep_checkpoints)
         self.writer.flush()
         self._last_checkpoint = time.perf_counter()
+        if self.config.checkpoint_every_steps:
+            self._checkpoint_block = step // self.config.checkpoint_every_steps
         self.checkpoint_s += self._last_checkpoint - start
 
     def close(self) -> None:
