@@ -31,7 +31,7 @@ from planargait.atomic import atomic_write_text
 from planargait.errors import InputError
 from planargait.evaluate.targets import TARGET_SETS, target_rank, torso_pitch_reading, unmet_targets
 from planargait.gait.report import GaitReport
-from planargait.layout import EvaluationLayout, checkpoint_step
+from planargait.layout import EvaluationLayout, RunLayout, checkpoint_step
 from planargait.learn.rollout import worst_pv3_percent, worst_waveform_rms_deg
 from planargait.learn.runs import RunDir, checkpoint_as_run
 
@@ -103,6 +103,7 @@ def main() -> None:
     print(f"chosen: {best['checkpoint']} ({folder / 'validation.csv'})")
     if args.select is not None:
         steps = checkpoint_as_run(args.run, args.run / "checkpoints" / best["checkpoint"], args.select)
+        atomic_write_text(RunLayout(args.select).selection, buffer.getvalue())  # the choice travels with it
         print(f"{args.select}: a run of {best['checkpoint']} ({steps} env steps)")
 
 

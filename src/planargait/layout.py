@@ -125,6 +125,17 @@ class RunLayout:
     def starts_summary(self) -> Path:
         return self.path / STARTS_FILE
 
+    @property
+    def selected_from(self) -> Path:
+        """In a run made of one checkpoint of another (``learn.runs.checkpoint_as_run``): which one."""
+        return self.path / "selected_from.txt"
+
+    @property
+    def selection(self) -> Path:
+        """Beside ``selected_from``: every checkpoint's validation row, the choice marked
+        (``scripts/validate_checkpoints.py --select``)."""
+        return self.path / "validation.csv"
+
     def start(self, index: int) -> Path:
         return self.path / STARTS_DIR / f"start-{index}"
 

@@ -36,3 +36,19 @@ def test_a_sweep_has_its_complete_records_only(tmp_path):
     assert [p.name for p in sweep_records(tmp_path, "matrix-ppo")] == [
         "matrix-ppo-condition-proposed-seed-0", "matrix-ppo-condition-pv3-seed-1"]
     assert sweep_records(tmp_path, "matrix-sac") == []
+
+
+def test_a_record_of_a_chosen_checkpoint_keeps_which_one_and_why(tmp_path):
+    from planargait.evaluate.records import write_record
+    from planargait.layout import RunLayout
+
+    run = RunLayout(tmp_path / "chosen")
+    run.path.mkdir()
+    run.config.write_text('algo = "ppo"\n')
+    run.metrics.write_text("env_steps,wall_time_s\n4096,1.0\n8192,2.0\n")
+    run.selected_from.write_text("run: runs/x\ncheckpoint: ckpt_000000004096.safetensors\nenv_steps: 4096\n")
+    run.selection.write_text("env_steps,chosen\n4096,True\n8192,False\n")
+    record = RunLayout(write_record(run.path, tmp_path / "record", None))
+    assert record.selected_from.read_text() == run.selected_from.read_text()
+    assert record.selection.read_text() == run.selection.read_text()
+    assert not record.starts_summary.exists()

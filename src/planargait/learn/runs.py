@@ -197,7 +197,7 @@ def checkpoint_as_run(run: Path, checkpoint: Path, out: Path) -> int:
         artifacts.write_policy(target.policy, artifacts.checkpoint_policy_payload(state))
         atomic_write_text(target.config, source.config.read_text())
         atomic_write_text(target.metrics, header + "".join(kept))
-        atomic_write_text(staging / "selected_from.txt",
+        atomic_write_text(target.selected_from,
                           f"run: {run}\ncheckpoint: {checkpoint.name}\nenv_steps: {steps}\n")
     return steps
 
