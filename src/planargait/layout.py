@@ -10,6 +10,8 @@
       policy.safetensors          the final policy
       starts/start-<k>/           with TrainConfig.starts > 1: each start, a run folder of its own
       starts.json                 which start was kept, and each one's distance
+      selected_from.txt           in a run of one chosen checkpoint of another: which one ...
+      validation.csv              ... and every checkpoint's validation row (scripts/validate_checkpoints.py)
       evaluation/                 the default evaluation (EvaluationLayout)
       evaluation-[ENGINE-]SEED-EPISODES/   a named one (scripts/record_run.py)
 

@@ -72,9 +72,9 @@ def write_record(run: Path, target: Path, evaluation: Path | None) -> Path:
         atomic_write_text(target / "pipeline.json", json.dumps({
             "env_steps": steps, "wall_time_s": wall,
             "steps_per_s": (steps - first_steps) / max(wall - first_wall, 1e-9)}, indent=2) + "\n")
-    for kept in (source.starts_summary, source.selected_from, source.selection):  # which start, which checkpoint
-        if kept.is_file():
-            atomic_write_text(record.path / kept.name, kept.read_text())
+    for choice in (source.starts_summary, source.selected_from, source.selection):  # which start, which checkpoint
+        if choice.is_file():
+            atomic_write_text(record.path / choice.name, choice.read_text())
     if evaluation is not None:
         evaluated, kept = EvaluationLayout(evaluation), record.evaluation
         kept.path.mkdir(exist_ok=True)
