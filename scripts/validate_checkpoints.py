@@ -31,7 +31,7 @@ from planargait.atomic import atomic_write_text
 from planargait.errors import InputError
 from planargait.evaluate.targets import TARGET_SETS, target_rank, torso_pitch_reading, unmet_targets
 from planargait.gait.report import GaitReport
-from planargait.layout import EvaluationLayout, RunLayout, checkpoint_step
+from planargait.layout import EvaluationLayout, checkpoint_step
 from planargait.learn.rollout import worst_pv3_percent, worst_waveform_rms_deg
 from planargait.learn.runs import RunDir, checkpoint_as_run
 
@@ -102,8 +102,8 @@ def main() -> None:
               f"{row['torso_pitch_min_deg']}..{row['torso_pitch_max_deg']}  {row['missed']}")
     print(f"chosen: {best['checkpoint']} ({folder / 'validation.csv'})")
     if args.select is not None:
-        steps = checkpoint_as_run(args.run, args.run / "checkpoints" / best["checkpoint"], args.select)
-        atomic_write_text(RunLayout(args.select).selection, buffer.getvalue())  # the choice travels with it
+        steps = checkpoint_as_run(args.run, args.run / "checkpoints" / best["checkpoint"], args.select,
+                                  selection=buffer.getvalue())
         print(f"{args.select}: a run of {best['checkpoint']} ({steps} env steps)")
 
 

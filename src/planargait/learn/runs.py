@@ -177,9 +177,10 @@ def read_checkpoint(path: str | Path) -> dict[str, Any]:
     return artifacts.read(path, artifacts.CHECKPOINT_KIND)[1]
 
 
-def checkpoint_as_run(run: Path, checkpoint: Path, out: Path) -> int:
+def checkpoint_as_run(run: Path, checkpoint: Path, out: Path, selection: str | None = None) -> int:
     """Make ``out`` a run folder of one checkpoint of ``run`` (one chosen on validation seeds): its policy,
-    ``run``'s config, the metrics rows up to its step, and ``selected_from.txt``; its env steps.
+    ``run``'s config, the metrics rows up to its step, ``selected_from.txt`` and, if given, the ``selection``
+    table (``validation.csv``: why this one); its env steps.
 
     ``planargait evaluate``, ``scripts/record_run.py`` and ``scripts/ship_policy.py`` then treat it like
     any finished run."""
@@ -199,6 +200,8 @@ def checkpoint_as_run(run: Path, checkpoint: Path, out: Path) -> int:
         atomic_write_text(target.metrics, header + "".join(kept))
         atomic_write_text(target.selected_from,
                           f"run: {run}\ncheckpoint: {checkpoint.name}\nenv_steps: {steps}\n")
+        if selection is not None:
+            atomic_write_text(target.selection, selection)
     return steps
 
 
