@@ -623,13 +623,30 @@ def test_starts_keep_the_furthest_and_train_it_on_from_its_checkpoint(tmp_path):
     assert all(np.isfinite(float(r["episode_distance_m"])) for r in rows)
 
 
+def test_a_start_trained_on_its_own_seed_is_that_start_up_to_its_steps(tmp_path):
+    """Why one start can be screened without the ones before it (scripts/start_gate.py)."""
+    from planargait.learn.trainer import start_travel
+
+    gated = train(_starts_config("start_distance_m=1000"), out=tmp_path / "gated")
+    start = json.loads(gated.run.layout.starts_summary.read_text())["starts"][1]
+    alone = train(_starts_config("starts=1", "start_steps=0", f"seed={start['seed']}", "checkpoint_every_steps=1024",
+                                 "checkpoint_every_s=1e9"), out=tmp_path / "alone")
+    at_start_steps = alone.run.checkpoints_path / "ckpt_000000001024.safetensors"
+    obs = np.random.default_rng(0).normal(size=(5, 22))
+    np.testing.assert_array_equal(load_policy(at_start_steps).act(obs),
+                                  load_policy(RunDir(gated.run.layout.start(1)).checkpoints()[-1]).act(obs))
+    assert start_travel(alone.run, 1024, alone.run.load_config().env.control_dt) == pytest.approx(
+        (start["distance_m"], start["speed_mps"]))
+
+
 def test_start_travel_is_the_mean_distance_and_speed_of_the_last_tenth(tmp_path):
     from planargait.learn.trainer import start_travel
 
     run = RunDir(tmp_path)
     run.metrics_path.write_text("env_steps,episode_length,episode_distance_m\n"
                                 "800,100,50.0\n"  # before the last tenth: left out
-                                "950,100,1.0\n960,,\n1000,200,3.0\n")
+                                "950,100,1.0\n960,,\n1000,200,3.0\n"
+                                "1010,100,90.0\n")  # past the start's steps (a longer run): left out
     distance, speed = start_travel(run, 1000, 0.01)
     assert distance == pytest.approx(2.0) and speed == pytest.approx((1.0 / 1.0 + 3.0 / 2.0) / 2)
     run.metrics_path.write_text("env_steps,episode_length,episode_distance_m\n950,,\n")

@@ -22,6 +22,9 @@ SCRIPTS = Path(__file__).resolve().parents[2] / "scripts"
     ("validate_checkpoints.py", ["{missing}", "--seed", "995", "--episodes", "10"], "reaches the held-out seeds"),
     ("validate_checkpoints.py", ["{missing}", "--targets", "fast"], "no such set of targets"),
     ("validate_checkpoints.py", ["{missing}", "--every", "0"], "give a whole number of 1 or more"),
+    ("start_gate.py", ["{missing}", "ckpt_000000000100.safetensors"], "no such checkpoint"),
+    ("start_gate.py", ["{missing}", "policy.safetensors"], "no such checkpoint"),
+    ("start_gate.py", ["{missing}", "ckpt_000000000100.safetensors", "--seed", "1000"], "reaches the held-out seeds"),
     ("select_checkpoint.py", ["{missing}", "{missing}/ckpt.safetensors", "{tmp}/out"], "cannot be read"),
 ])
 def test_a_script_given_a_missing_input_says_so_in_one_line(tmp_path, script, args, message, capsys, monkeypatch):

@@ -101,10 +101,11 @@ def start_config(config: TrainConfig, index: int) -> TrainConfig:
 
 def start_travel(run: RunDir, start_steps: int, control_dt: float) -> tuple[float, float]:
     """The mean forward distance (m) and speed (m/s: the distance over the episode's time) of a start's
-    training episodes over its last tenth of ``start_steps`` (-inf, -inf without a finished episode there)."""
+    training episodes over its last tenth of ``start_steps`` (-inf, -inf without a finished episode there).
+    Rows past ``start_steps`` are left out, so a longer run is read as the start it was at that step."""
     with open(run.metrics_path, newline="") as handle:
         rows = [(float(row["episode_distance_m"]), float(row["episode_length"])) for row in csv.DictReader(handle)
-                if row.get("episode_distance_m") and float(row["env_steps"]) > 0.9 * start_steps]
+                if row.get("episode_distance_m") and 0.9 * start_steps < float(row["env_steps"]) <= start_steps]
     if not rows:
         return -math.inf, -math.inf
     distances, lengths = np.array(rows).T
