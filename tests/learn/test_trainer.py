@@ -114,6 +114,28 @@ def test_ramp_support_flicker_rises_from_1_to_its_value_in_every_env(tmp_path, f
         apply_overrides(TrainConfig(algo="ppo"), ["ramp_support_flicker=true"]).validate()
 
 
+def test_ramp_target_speed_rises_from_its_start_to_the_target_in_every_env(tmp_path, monkeypatch):
+    from planargait.sim.walker import WalkerEnv
+
+    seen = []
+    original = WalkerEnv.set_target_speed_mps
+    monkeypatch.setattr(WalkerEnv, "set_target_speed_mps", lambda env, v: (seen.append(v), original(env, v)))
+    config = apply_overrides(TrainConfig(algo="ppo", steps=256, envs=2, log_every_steps=64),
+                             [*TINY_SB3, "ramp_target_speed_from_mps=0.6", "ramp_steps=128", "env.target_speed_mps=1.2"])
+    train(config, out=tmp_path / "ramped")
+    # At the training's start and each rollout's, in both envs: 0.6 + 0.6 x min(1, steps so far / 128); the
+    # second rollout starts at 128 steps (2 envs x 64), the end of the ramp.
+    assert seen == pytest.approx([0.6] * 4 + [1.2] * 2)
+    for bad in (["ramp_target_speed_from_mps=0.6", "ramp_steps=256"],  # no env.target_speed_mps
+                ["ramp_target_speed_from_mps=0.6", "env.target_speed_mps=1.2"],  # no ramp_steps
+                ["ramp_target_speed_from_mps=-1", "ramp_steps=256", "env.target_speed_mps=1.2"]):
+        with pytest.raises(InputError, match="ramp_target_speed_from_mps must be"):
+            apply_overrides(TrainConfig(algo="ppo"), bad).validate()
+    with pytest.raises(InputError, match="ramp_target_speed_from_mps must be"):
+        apply_overrides(TrainConfig(algo="reinforce"), ["ramp_target_speed_from_mps=0.6", "ramp_steps=256",
+                                                        "env.target_speed_mps=1.2"]).validate()
+
+
 def test_ramp_scale_known_answers():
     from planargait.learn.sb3 import ramp_scale
 

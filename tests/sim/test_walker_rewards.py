@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -939,3 +941,27 @@ def test_reward_floor_holds_a_step_at_or_above_it_and_keeps_each_term(make_walke
     assert upright[0] > 0.0 and upright[1] == upright[0]
     with pytest.raises(InputError, match="reward_floor must be a finite number"):
         WalkerConfig(reward_floor=float("nan"))
+
+
+def test_a_target_speed_set_in_the_env_is_the_speed_progress_pays_best_for(make_walker):
+    from dataclasses import replace
+
+    from planargait.errors import InputError
+    from planargait.sim.reward_terms import Progress
+
+    env = make_walker(reward="humanlike", target_speed_mps=1.2)
+    dt = env.config.control_dt
+    progress = next(term for term in env._terms if isinstance(term, Progress))
+
+    def paid(speed_mps):
+        return progress(replace(_step_input(1), advance_m=speed_mps * dt))
+
+    assert max((0.4, 0.8, 1.2, 1.6), key=paid) == 1.2
+    env.set_target_speed_mps(0.8)
+    assert max((0.4, 0.8, 1.2, 1.6), key=paid) == 0.8
+    assert paid(1.6) == pytest.approx(0.0, abs=1e-12)  # twice the target: paid nothing
+    for bad in (0.0, -1.0, math.nan):
+        with pytest.raises(InputError, match="target speed must be > 0"):
+            env.set_target_speed_mps(bad)
+    with pytest.raises(InputError, match="in an env made with target_speed_mps"):
+        make_walker(reward="humanlike").set_target_speed_mps(1.0)

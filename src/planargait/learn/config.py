@@ -192,6 +192,10 @@ class TrainConfig:
     ramp_after_speed_mps: float = _f(0.0, "ppo/sac: ramp_after_episode_length's gate also waits until the mean "
                                           "forward speed of those episodes (the torso's x at the end over the "
                                           "episode's time) reaches this, m/s: a walk, not a stand (0: length alone)")
+    ramp_target_speed_from_mps: float = _f(0.0, "ppo/sac, with env.target_speed_mps: the speed that progress pays "
+                                                "best for rises from this (m/s) to env.target_speed_mps with the "
+                                                "ramp (this until its gate opens): the walk is found slow, then sped "
+                                                "up (0: env.target_speed_mps throughout)")
     scales_until_stand: dict = _f({}, "ppo/sac: factors on the named terms' weights until the walker first "
                                       "stands, that is until ramp_after_episode_length's mean length is first met "
                                       "(ramp_after_speed_mps aside), then 1: balance first (e.g. fall = 4.0), then "
@@ -265,10 +269,18 @@ class TrainConfig:
             raise InputError("ramp_after_speed_mps must be a number >= 0 and needs ramp_after_episode_length's gate "
                              f"(> 0), got {self.ramp_after_speed_mps}, ramp_after_episode_length = "
                              f"{self.ramp_after_episode_length}")
+        if not (math.isfinite(self.ramp_target_speed_from_mps) and self.ramp_target_speed_from_mps >= 0.0) or (
+                self.ramp_target_speed_from_mps and (self.ramp_steps < 1 or self.algo == "reinforce"
+                                                     or self.env.target_speed_mps is None)):
+            raise InputError("ramp_target_speed_from_mps must be a number >= 0, and > 0 needs ramp_steps >= 1, algo "
+                             f"ppo or sac and env.target_speed_mps, got {self.ramp_target_speed_from_mps}, ramp_steps "
+                             f"= {self.ramp_steps}, algo = {self.algo}, env.target_speed_mps = "
+                             f"{self.env.target_speed_mps}")
         if self.ramp_after_episode_length < 0 or (self.ramp_after_episode_length and not (
-                self.ramp_terms or self.ramp_support_flicker)):
-            raise InputError("ramp_after_episode_length must be >= 0 and gates a ramp: give ramp_terms or "
-                             f"ramp_support_flicker as well, got {self.ramp_after_episode_length}")
+                self.ramp_terms or self.ramp_support_flicker or self.ramp_target_speed_from_mps)):
+            raise InputError("ramp_after_episode_length must be >= 0 and gates a ramp: give ramp_terms, "
+                             "ramp_support_flicker or ramp_target_speed_from_mps as well, got "
+                             f"{self.ramp_after_episode_length}")
         for term, factor in self.scales_until_stand.items():
             if term not in TERM_NAMES:
                 raise unknown_name("reward term in scales_until_stand", term, TERM_NAMES)

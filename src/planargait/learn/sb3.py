@@ -180,7 +180,7 @@ class _RunCallback(BaseCallback):
             release_start = 0 if config.assist_before_gate else counters.get(RAMP_START, 0)
             release = ramp_scale(self.num_timesteps, config.assist_steps, release_start)
             self.training_env.env_method("set_assist_scale", 1.0 - release)
-        if not (config.ramp_terms or config.ramp_support_flicker):
+        if not (config.ramp_terms or config.ramp_support_flicker or config.ramp_target_speed_from_mps):
             return
         if config.ppo.gamma_until_gate is not None:
             # Read by the rollout buffer's returns and advantages, once per rollout.
@@ -196,6 +196,10 @@ class _RunCallback(BaseCallback):
         if config.ramp_support_flicker:
             steps = 1 + round((config.env.support_flicker_steps - 1) * scale)
             self.training_env.env_method("set_support_flicker_steps", steps)
+        if config.ramp_target_speed_from_mps:
+            start = config.ramp_target_speed_from_mps
+            self.training_env.env_method("set_target_speed_mps",
+                                         start + (config.env.target_speed_mps - start) * scale)
 
     def _aid_gone(self) -> bool:
         config = self.learner.config

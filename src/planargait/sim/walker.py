@@ -17,7 +17,7 @@ from planargait.gait.events import StreamingContactEvents
 from planargait.sim import robot
 from planargait.sim.config import WalkerConfig, walker_setting_names
 from planargait.sim.gait_clock import phase_after_touchdowns
-from planargait.sim.reward_terms import Fall, FallEscape, StepInput, Support
+from planargait.sim.reward_terms import Fall, FallEscape, Progress, StepInput, Support
 from planargait.sim.rewards import TERM_NAMES, build_terms, resolve_reward, term_table
 from planargait.sim.sensing import Sensing
 
@@ -440,6 +440,17 @@ class WalkerEnv(gym.Env):
         for term in self._terms:
             if isinstance(term, Support):
                 term.flicker_steps = int(steps)
+
+    def set_target_speed_mps(self, speed_mps: float) -> None:
+        """The speed that ``progress`` pays best for from the next step on, m/s
+        (``TrainConfig.ramp_target_speed_from_mps``); the env must have been made with a ``target_speed_mps``."""
+        speed_mps = float(speed_mps)
+        if self.config.target_speed_mps is None or not (math.isfinite(speed_mps) and speed_mps > 0.0):
+            raise InputError(f"the target speed must be > 0 m/s, in an env made with target_speed_mps, got "
+                             f"{speed_mps} (target_speed_mps = {self.config.target_speed_mps})")
+        for term in self._terms:
+            if isinstance(term, Progress):
+                term.cap_m = speed_mps * self.config.control_dt
 
     def set_assist_scale(self, scale: float) -> None:
         """How much of ``assist_pitch_gains``' torque holds the torso up from the next step on, 0..1
