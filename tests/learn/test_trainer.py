@@ -92,14 +92,23 @@ def test_ramp_terms_scale_the_named_terms_in_every_env(tmp_path):
 
 
 @pytest.fixture
-def flicker_calls(monkeypatch):
-    """Every support_flicker_steps that training sets in any env, in order."""
+def walker_calls(monkeypatch):
+    """``walker_calls("set_x")``: the list of every value that training passes to WalkerEnv.set_x in any env,
+    in order (the method still runs)."""
     from planargait.sim.walker import WalkerEnv
 
-    seen = []
-    original = WalkerEnv.set_support_flicker_steps
-    monkeypatch.setattr(WalkerEnv, "set_support_flicker_steps", lambda env, n: (seen.append(n), original(env, n)))
-    return seen
+    def spy(name):
+        seen, original = [], getattr(WalkerEnv, name)
+        monkeypatch.setattr(WalkerEnv, name, lambda env, value: (seen.append(value), original(env, value)))
+        return seen
+
+    return spy
+
+
+@pytest.fixture
+def flicker_calls(walker_calls):
+    """Every support_flicker_steps that training sets in any env, in order."""
+    return walker_calls("set_support_flicker_steps")
 
 
 def test_ramp_support_flicker_rises_from_1_to_its_value_in_every_env(tmp_path, flicker_calls):
@@ -114,12 +123,8 @@ def test_ramp_support_flicker_rises_from_1_to_its_value_in_every_env(tmp_path, f
         apply_overrides(TrainConfig(algo="ppo"), ["ramp_support_flicker=true"]).validate()
 
 
-def test_ramp_target_speed_rises_from_its_start_to_the_target_in_every_env(tmp_path, monkeypatch):
-    from planargait.sim.walker import WalkerEnv
-
-    seen = []
-    original = WalkerEnv.set_target_speed_mps
-    monkeypatch.setattr(WalkerEnv, "set_target_speed_mps", lambda env, v: (seen.append(v), original(env, v)))
+def test_ramp_target_speed_rises_from_its_start_to_the_target_in_every_env(tmp_path, walker_calls):
+    seen = walker_calls("set_target_speed_mps")
     config = apply_overrides(TrainConfig(algo="ppo", steps=256, envs=2, log_every_steps=64),
                              [*TINY_SB3, "ramp_target_speed_from_mps=0.6", "ramp_steps=128", "env.target_speed_mps=1.2"])
     train(config, out=tmp_path / "ramped")
@@ -185,12 +190,8 @@ def test_a_speed_gate_keeps_the_ramp_shut_until_the_episodes_move(tmp_path, flic
             apply_overrides(TrainConfig(algo="ppo"), bad).validate()
 
 
-def test_scales_until_stand_hold_until_the_episodes_are_long_then_end(tmp_path, monkeypatch):
-    from planargait.sim.walker import WalkerEnv
-
-    seen = []
-    original = WalkerEnv.set_term_scales
-    monkeypatch.setattr(WalkerEnv, "set_term_scales", lambda env, scales: (seen.append(scales), original(env, scales)))
+def test_scales_until_stand_hold_until_the_episodes_are_long_then_end(tmp_path, walker_calls):
+    seen = walker_calls("set_term_scales")
     base = apply_overrides(TrainConfig(algo="ppo", steps=3072, envs=4, log_every_steps=512),
                            [*TINY_SB3, "ramp_terms=[\"knee_range\"]", "ramp_steps=256", "reward_weights.fall=25"])
     stand = ["scales_until_stand.fall=4.0"]
@@ -216,12 +217,8 @@ def test_scales_until_stand_hold_until_the_episodes_are_long_then_end(tmp_path, 
             apply_overrides(TrainConfig(algo="ppo"), ["ramp_terms=[\"knee_range\"]", "ramp_steps=10", *bad]).validate()
 
 
-def test_assistance_is_full_until_the_gate_then_falls_to_none(tmp_path, monkeypatch):
-    from planargait.sim.walker import WalkerEnv
-
-    seen = []
-    original = WalkerEnv.set_assist_scale
-    monkeypatch.setattr(WalkerEnv, "set_assist_scale", lambda env, scale: (seen.append(scale), original(env, scale)))
+def test_assistance_is_full_until_the_gate_then_falls_to_none(tmp_path, walker_calls):
+    seen = walker_calls("set_assist_scale")
     base = apply_overrides(TrainConfig(algo="ppo", steps=3072, envs=4, log_every_steps=512),
                            [*TINY_SB3, "ramp_support_flicker=true", "ramp_steps=256", "assist_steps=512",
                             "env.assist_pitch_gains=[150.0, 3.0]"])
