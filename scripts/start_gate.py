@@ -20,6 +20,7 @@ import sys
 from pathlib import Path
 
 from planargait.errors import InputError
+from planargait.evaluate.records import refuse_held_out_seeds
 from planargait.layout import checkpoint_step
 
 COLUMNS = ("run", "checkpoint", "env_steps", "seed", "speed_mps", "distance_m", "worst_waveform_rms_deg",
@@ -34,9 +35,7 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=5)
     parser.add_argument("--header", action="store_true", help="print the column names first")
     args = parser.parse_args()
-    if 1000 <= args.seed + args.episodes - 1 and args.seed <= 1019:
-        raise InputError(f"--seed {args.seed} --episodes {args.episodes} reaches the held-out seeds 1000-1019; "
-                         "judge on others (default 500-504)")
+    refuse_held_out_seeds(args.seed, args.episodes, "judge on others (default 500-504)")
     path = args.run / "checkpoints" / args.checkpoint
     try:
         steps = checkpoint_step(path)

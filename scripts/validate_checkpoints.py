@@ -29,6 +29,7 @@ from pathlib import Path
 
 from planargait.atomic import atomic_write_text
 from planargait.errors import InputError
+from planargait.evaluate.records import refuse_held_out_seeds
 from planargait.evaluate.targets import TARGET_SETS, target_rank, torso_pitch_reading, unmet_targets
 from planargait.gait.report import GaitReport
 from planargait.layout import EvaluationLayout, checkpoint_step
@@ -60,9 +61,7 @@ def main() -> None:
     parser.add_argument("--every", type=int, default=1, help="evaluate each K-th checkpoint, the newest always")
     parser.add_argument("--select", type=Path, default=None, help="make this folder a run of the chosen checkpoint")
     args = parser.parse_args()
-    if 1000 <= args.seed + args.episodes - 1 and args.seed <= 1019:
-        raise InputError(f"--seed {args.seed} --episodes {args.episodes} reaches the held-out seeds 1000-1019; "
-                         "validate on others (default 100-109)")
+    refuse_held_out_seeds(args.seed, args.episodes, "validate on others (default 100-109)")
     if args.targets not in TARGET_SETS:
         raise InputError(f"--targets {args.targets}: no such set of targets; give one of {', '.join(TARGET_SETS)}")
     targets = TARGET_SETS[args.targets]

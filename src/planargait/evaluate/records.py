@@ -15,10 +15,20 @@ import re
 import shutil
 from pathlib import Path
 
+from planargait.errors import InputError
 from planargait.atomic import atomic_write_text
 from planargait.layout import EvaluationLayout, RunLayout
 
 MAX_ROWS = 2000
+HELD_OUT_SEEDS = range(1000, 1020)  # the reset seeds that records report on, never chosen on
+
+
+def refuse_held_out_seeds(seed: int, episodes: int, default: str) -> None:
+    """An InputError if the reset seeds ``seed``..``seed + episodes - 1`` reach the held-out ones
+    (``default``: the validation seeds to suggest instead)."""
+    if seed <= HELD_OUT_SEEDS[-1] and seed + episodes - 1 >= HELD_OUT_SEEDS[0]:
+        raise InputError(f"--seed {seed} --episodes {episodes} reaches the held-out seeds {HELD_OUT_SEEDS[0]}-"
+                         f"{HELD_OUT_SEEDS[-1]}; {default}")
 
 
 def thin_metrics(text: str, max_rows: int = MAX_ROWS) -> str:
