@@ -5,7 +5,8 @@ Usage: .venv/bin/python scripts/start_gate.py RUN CHECKPOINT [--seed 500] [--epi
 A run with ``starts`` > 1 judges each start at ``start_steps`` (planargait.learn.trainer): the mean forward
 speed and distance of its training episodes over the last tenth of those steps, then the worst waveform
 RMS (deg) and the worse leg's PV3 (%) of the policy over EPISODES deterministic episodes from reset seed
-SEED (the validation seeds 500-504 by default, the recipes' start_gait_seed and start_gait_episodes).
+SEED (the validation seeds 500-504 by default, the recipes' start_gait_seed and start_gait_episodes), and
+the thigh's elevation at 60 % of the cycle (deg, mean of legs; the human's is -13).
 This reads the same measures at any checkpoint of any run (RUN/checkpoints/CHECKPOINT, its env steps in
 the name): a start trained on its own (``planargait train --seed <the start's seed> --set starts=1``) is
 the start up to that step, so one start can be screened without the ones before it. It prints one CSV
@@ -24,7 +25,7 @@ from planargait.evaluate.records import refuse_held_out_seeds
 from planargait.layout import checkpoint_step
 
 COLUMNS = ("run", "checkpoint", "env_steps", "seed", "speed_mps", "distance_m", "worst_waveform_rms_deg",
-           "worse_pv3_percent")
+           "worse_pv3_percent", "thigh_at_60pct_deg")
 
 
 def main() -> None:
@@ -59,7 +60,8 @@ def main() -> None:
     if args.header:
         writer.writerow(COLUMNS)
     writer.writerow([args.run, args.checkpoint, steps, config.seed, round(speed, 3), round(distance, 2),
-                     round(gate["waveform_rms_deg"], 2), round(gate["pv3_percent"], 2)])
+                     round(gate["waveform_rms_deg"], 2), round(gate["pv3_percent"], 2),
+                     round(gate["thigh_at_60pct_deg"], 2)])
 
 
 if __name__ == "__main__":

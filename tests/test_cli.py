@@ -145,6 +145,9 @@ def test_standing_still_whole_record_is_zero_variance(tmp_path, capsys, monkeypa
         (["analyze", "human:walk1", "--debounce", "0"], "--debounce"),
         (["analyze", "human:walk1", "--cycles", "stride"], "unknown cycle basis"),
         (["frobnicate"], "No such command"),
+        (["train", "--recipe", "recipes/kinematics_58.toml", "--config", "configs/ppo_fast.toml"],
+         "--recipe cannot be combined with --config"),
+        (["train", "--recipe", "recipes/missing.toml"], "no such recipe file"),
     ],
 )
 def test_usage_errors_are_one_line(args, message, capsys, monkeypatch):

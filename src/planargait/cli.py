@@ -180,14 +180,22 @@ def train(
     resume: Annotated[Path | None, typer.Option("--resume", help="Continue the run in this folder from its newest checkpoint.")] = None,
     paper_budget: Annotated[bool, typer.Option("--paper-budget", help="The paper's budget: 500,000 episodes (REINFORCE).")] = False,
     init_from: Annotated[str | None, typer.Option("--init-from", help="PPO/SAC warm start from a policy.safetensors, run folder or shipped walker name.")] = None,
+    recipe: Annotated[Path | None, typer.Option("--recipe", help="Train in stages (recipes/*.toml), each from the one before; --seed and --set apply to every stage. The same command continues it.")] = None,
 ) -> None:
     """Train a walker: the paper's REINFORCE, or PPO/SAC from Stable-Baselines3.
 
     Writes a run folder (config.toml, metrics.csv, TensorBoard events,
     checkpoints/, policy.safetensors). Ctrl-C or SIGTERM writes a final checkpoint and
-    exits cleanly; continue with --resume RUN_DIR.
+    exits cleanly; continue with --resume RUN_DIR. With --recipe, OUT holds each
+    stage under stages/ and becomes the run of the chosen checkpoint when all are done.
     """
     from planargait.learn.config import PAPER_EPISODES, TrainConfig, apply_overrides, apply_values, load_config_file
+    flags = {"preset": preset, "algo": algo, "episodes": episodes, "steps": steps, "seed": seed, "envs": envs,
+             "init_from": init_from}
+    if recipe is not None:
+        _train_recipe(recipe, out, {name: value for name, value in flags.items() if value is not None}, set_,
+                      config=config, resume=resume, paper_budget=paper_budget)
+        return
     if resume is not None:
         from planargait.learn.runs import RunDir
 
@@ -196,8 +204,6 @@ def train(
             raise InputError("--config cannot be combined with --resume; the run keeps its config.toml")
     else:
         settings = load_config_file(config) if config is not None else TrainConfig()
-    flags = {"preset": preset, "algo": algo, "episodes": episodes, "steps": steps, "seed": seed, "envs": envs,
-             "init_from": init_from}
     apply_values(settings, {name: value for name, value in flags.items() if value is not None}, "the command line")
     if paper_budget:
         settings.episodes = PAPER_EPISODES
@@ -212,6 +218,27 @@ def train(
                       f"Continue with: planargait train --resume {result.run.path}")
     else:
         console.print(f"finished {done} {unit} in {result.wall_time_s:.0f} s; run folder {result.run.path}")
+
+
+def _train_recipe(path: Path, out: Path | None, values: dict, overrides: list[str], config: Path | None,
+                  resume: Path | None, paper_budget: bool) -> None:
+    import time
+
+    for given, flag in ((config, "--config"), (resume, "--resume"), (values.get("init_from"), "--init-from"),
+                        (paper_budget or None, "--paper-budget")):
+        if given is not None:
+            raise InputError(f"--recipe cannot be combined with {flag}: the recipe names each stage's config; "
+                             "run the same --recipe command with the same --out to continue it")
+    from planargait.pipelines.recipe import load_recipe, train_recipe
+
+    plan = load_recipe(path, overrides, values)
+    out = out or Path("runs") / f"{path.stem}-s{plan.stages[0].config.seed}-{time.strftime('%Y%m%d-%H%M%S')}"
+    result = train_recipe(plan, out)
+    if result.finished:
+        console.print(f"recipe {path} finished; run folder {result.run} (its stages in {result.run / 'stages'})")
+    else:
+        console.print(f"stopped by {result.stopped_by} in stage {result.stages_trained[-1]}; checkpoint written. "
+                      f"Continue with the same command (--out {result.run})")
 
 
 @app.command()

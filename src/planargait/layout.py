@@ -12,6 +12,7 @@
       starts.json                 which start was kept, and each one's distance
       selected_from.txt           in a run of one chosen checkpoint of another: which one ...
       validation.csv              ... and every checkpoint's validation row (scripts/validate_checkpoints.py)
+      recipe.json, stages/NAME/   a recipe's run (planargait train --recipe): its plan, each stage's run
       evaluation/                 the default evaluation (EvaluationLayout)
       evaluation-[ENGINE-]SEED-EPISODES/   a named one (scripts/record_run.py)
 
@@ -36,6 +37,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 CONFIG_FILE = "config.toml"
+RECIPE_FILE = "recipe.json"
+STAGES_DIR = "stages"
 METRICS_FILE = "metrics.csv"
 TENSORBOARD_DIR = "tb"
 CHECKPOINTS_DIR = "checkpoints"
@@ -137,6 +140,16 @@ class RunLayout:
         """Beside ``selected_from``: every checkpoint's validation row, the choice marked
         (``scripts/validate_checkpoints.py --select``)."""
         return self.path / "validation.csv"
+
+    @property
+    def recipe(self) -> Path:
+        """In a recipe's folder (``planargait train --recipe``): its plan and the stages finished."""
+        return self.path / RECIPE_FILE
+
+    @property
+    def stages(self) -> Path:
+        """In a recipe's folder: one run folder per stage, by its name."""
+        return self.path / STAGES_DIR
 
     def start(self, index: int) -> Path:
         return self.path / STARTS_DIR / f"start-{index}"

@@ -3,9 +3,10 @@
 import math
 from types import SimpleNamespace
 
+import numpy as np
 import pytest
 
-from planargait.learn.rollout import gait_gate_measures, worst_pv3_percent, worst_waveform_rms_deg
+from planargait.learn.rollout import gait_gate_measures, thigh_at_60pct_deg, worst_pv3_percent, worst_waveform_rms_deg
 
 
 def _report(left: dict | None, right: dict | None, pv3: tuple = (None, None)):
@@ -33,6 +34,18 @@ def test_the_worst_pv3_is_the_larger_leg_mean():
     assert worst_pv3_percent([_report(None, None, (None, 1.0))]) == math.inf
 
 
+def _thighs(left: float | None, right: float | None):
+    def leg(value):
+        return SimpleNamespace(waveform_deg=None if value is None else {"thigh": [0.0] * 60 + [value] + [0.0] * 40})
+    return SimpleNamespace(legs={"left": leg(left), "right": leg(right)})
+
+
+def test_the_thigh_at_60_percent_is_the_mean_over_legs_of_the_mean_over_reports():
+    assert thigh_at_60pct_deg([_thighs(-10.0, 4.0), _thighs(-6.0, None)]) == pytest.approx((-8.0 + 4.0) / 2)
+    assert thigh_at_60pct_deg([_thighs(None, 3.0)]) == pytest.approx(3.0)
+    assert math.isnan(thigh_at_60pct_deg([_thighs(None, None)]))
+
+
 def test_the_gate_measure_is_the_worst_of_what_the_evaluation_reports(tmp_path):
     import json
 
@@ -50,4 +63,5 @@ def test_the_gate_measure_is_the_worst_of_what_the_evaluation_reports(tmp_path):
     worst = max(value for leg in legs.values() for value in leg["waveform_rms_deg"].values())
     assert math.isfinite(gate["waveform_rms_deg"]) and gate["waveform_rms_deg"] == pytest.approx(worst)
     assert gate["pv3_percent"] == pytest.approx(max(leg["pv"][2] for leg in legs.values()))
+    assert gate["thigh_at_60pct_deg"] == pytest.approx(np.mean([leg["waveform_deg"]["thigh"][60] for leg in legs.values()]))
     assert gait_gate_measures(policy, config, seed=500, episodes=2) == gate

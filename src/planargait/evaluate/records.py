@@ -85,6 +85,15 @@ def write_record(run: Path, target: Path, evaluation: Path | None) -> Path:
     for choice in (source.starts_summary, source.selected_from, source.selection):  # which start, which checkpoint
         if choice.is_file():
             atomic_write_text(record.path / choice.name, choice.read_text())
+    if source.recipe.is_file():  # a recipe's run: its plan, and each stage's settings, starts and curves
+        atomic_write_text(record.recipe, source.recipe.read_text())
+        for stage in sorted(p for p in source.stages.glob("*") if RunLayout(p).config.is_file()):
+            made, kept = RunLayout(stage), RunLayout(record.stages / stage.name)
+            kept.path.mkdir(parents=True, exist_ok=True)
+            atomic_write_text(kept.config, made.config.read_text())
+            atomic_write_text(kept.metrics, thin_metrics(made.metrics.read_text()))
+            if made.starts_summary.is_file():
+                atomic_write_text(kept.starts_summary, made.starts_summary.read_text())
     if evaluation is not None:
         evaluated, kept = EvaluationLayout(evaluation), record.evaluation
         kept.path.mkdir(exist_ok=True)

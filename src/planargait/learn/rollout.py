@@ -94,10 +94,23 @@ def worst_pv3_percent(reports: list[GaitReport]) -> float:
     return _worst_mean(reports, [lambda leg: None if leg.pv is None else leg.pv[2]])
 
 
+def thigh_at_60pct_deg(reports: list[GaitReport]) -> float:
+    """The cycle-mean thigh elevation at 60 % of the cycle (deg), the mean over legs of the mean over the reports
+    (the human's is -13: still behind the hip before toe off; a walker that swings early has it ahead); a report
+    whose leg has no waveform is left out; nan if none has one."""
+    means = []
+    for leg in ("left", "right"):
+        values = [report.legs[leg].waveform_deg["thigh"][60] for report in reports if report.legs[leg].waveform_deg]
+        if values:
+            means.append(float(np.mean(values)))
+    return float(np.mean(means)) if means else math.nan
+
+
 def gait_gate_measures(policy: LoadedPolicy, config: TrainConfig, seed: int, episodes: int) -> dict[str, float]:
-    """:func:`worst_waveform_rms_deg` (``waveform_rms_deg``) and :func:`worst_pv3_percent` (``pv3_percent``)
-    of ``episodes`` deterministic episodes from reset seed ``seed``."""
+    """:func:`worst_waveform_rms_deg` (``waveform_rms_deg``), :func:`worst_pv3_percent` (``pv3_percent``) and
+    :func:`thigh_at_60pct_deg` of ``episodes`` deterministic episodes from reset seed ``seed``."""
     with tempfile.TemporaryDirectory(prefix="planargait-gate-") as folder:
         reports = [episode_report(policy, config, seed + i, Path(folder) / f"episode_{i}.npz")[1]
                    for i in range(episodes)]
-    return {"waveform_rms_deg": worst_waveform_rms_deg(reports), "pv3_percent": worst_pv3_percent(reports)}
+    return {"waveform_rms_deg": worst_waveform_rms_deg(reports), "pv3_percent": worst_pv3_percent(reports),
+            "thigh_at_60pct_deg": thigh_at_60pct_deg(reports)}

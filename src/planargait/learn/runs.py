@@ -177,31 +177,39 @@ def read_checkpoint(path: str | Path) -> dict[str, Any]:
     return artifacts.read(path, artifacts.CHECKPOINT_KIND)[1]
 
 
-def checkpoint_as_run(run: Path, checkpoint: Path, out: Path, selection: str | None = None) -> int:
+def checkpoint_as_run(run: Path, checkpoint: Path, out: Path, selection: str | None = None,
+                      into: bool = False) -> int:
     """Make ``out`` a run folder of one checkpoint of ``run`` (one chosen on validation seeds): its policy,
     ``run``'s config, the metrics rows up to its step, ``selected_from.txt`` and, if given, the ``selection``
     table (``validation.csv``: why this one); its env steps.
 
+    ``out`` must be new, or with ``into`` a folder that is not yet a run (a recipe's, which holds its stages):
+    its other files stay, and ``config.toml``, which makes it a run, comes last.
     ``planargait evaluate``, ``scripts/record_run.py`` and ``scripts/ship_policy.py`` then treat it like
     any finished run."""
     state = read_checkpoint(checkpoint)
     steps = int(state["counters"]["env_steps"])
-    if out.exists():
+    if out.exists() and not into:
         raise InputError(f"{out} exists; give a new folder for the selected checkpoint")
+    if into and RunLayout(out).config.exists():
+        raise InputError(f"{out} already holds a run; give a folder without config.toml")
     source = RunLayout(run)
     if not (source.config.is_file() and source.metrics.is_file()):
         raise InputError(f"{run}: not the checkpoint's run folder (no config.toml and metrics.csv); give the run it came from")
     header, *rows = source.metrics.read_text().splitlines(keepends=True)
     kept = [row for row in rows if row.endswith("\n") and int(float(row.split(",", 1)[0])) <= steps]
-    with staged_folder(out, replace=True) as staging:
+    with staged_folder(out, replace=not into) as staging:
         target = RunLayout(staging)
         artifacts.write_policy(target.policy, artifacts.checkpoint_policy_payload(state))
-        atomic_write_text(target.config, source.config.read_text())
+        if not into:
+            atomic_write_text(target.config, source.config.read_text())
         atomic_write_text(target.metrics, header + "".join(kept))
         atomic_write_text(target.selected_from,
                           f"run: {run}\ncheckpoint: {checkpoint.name}\nenv_steps: {steps}\n")
         if selection is not None:
             atomic_write_text(target.selection, selection)
+    if into:
+        atomic_write_text(RunLayout(out).config, source.config.read_text())
     return steps
 
 
