@@ -24,3 +24,39 @@ def trajectory():
 @pytest.fixture
 def rng():
     return np.random.default_rng(1234)
+
+
+TINY_STAGE = """algo = "ppo"
+steps = 256
+envs = 2
+log_every_steps = 64
+checkpoint_every_s = 1e9
+checkpoint_every_steps = 128
+keep_checkpoints = 10
+[ppo]
+n_steps = 64
+batch_size = 64
+n_epochs = 1
+net_arch = [16]
+[env]
+max_episode_steps = 40
+"""
+TINY_CHOICE = """
+[choose]
+seed = 500
+episodes = 1
+targets = "walk"
+"""
+
+
+@pytest.fixture
+def tiny_recipe():
+    """A factory: FOLDER/recipe.toml of two tiny PPO stages (FOLDER/first.toml, second.toml) and a choice."""
+    def make(folder, choose=TINY_CHOICE, second='extends = "first.toml"\n[ppo]\nlearning_rate = 0.0001\n'):
+        (folder / "first.toml").write_text(TINY_STAGE)
+        (folder / "second.toml").write_text(second)
+        path = folder / "recipe.toml"
+        path.write_text('[[stage]]\nname = "first"\nconfig = "first.toml"\n'
+                        '[[stage]]\nname = "second"\nconfig = "second.toml"\n' + choose)
+        return path
+    return make

@@ -11,40 +11,8 @@ from planargait.learn.config import load_config_file
 from planargait.learn.runs import RunDir, read_checkpoint
 from planargait.pipelines.recipe import load_recipe, train_recipe
 
-STAGE = """algo = "ppo"
-steps = 256
-envs = 2
-log_every_steps = 64
-checkpoint_every_s = 1e9
-checkpoint_every_steps = 128
-keep_checkpoints = 10
-[ppo]
-n_steps = 64
-batch_size = 64
-n_epochs = 1
-net_arch = [16]
-[env]
-max_episode_steps = 40
-"""
-CHOOSE = """
-[choose]
-seed = 500
-episodes = 1
-targets = "walk"
-"""
-
-
-def _recipe(folder, choose=CHOOSE, second="extends = \"first.toml\"\n[ppo]\nlearning_rate = 0.0001\n"):
-    (folder / "first.toml").write_text(STAGE)
-    (folder / "second.toml").write_text(second)
-    path = folder / "recipe.toml"
-    path.write_text('[[stage]]\nname = "first"\nconfig = "first.toml"\n'
-                    '[[stage]]\nname = "second"\nconfig = "second.toml"\n' + choose)
-    return path
-
-
-def test_a_recipe_trains_each_stage_from_the_one_before_and_becomes_a_run_of_the_chosen_checkpoint(tmp_path):
-    path = _recipe(tmp_path)
+def test_a_recipe_trains_each_stage_from_the_one_before_and_becomes_a_run_of_the_chosen_checkpoint(tmp_path, tiny_recipe):
+    path = tiny_recipe(tmp_path)
     out = tmp_path / "out"
     result = train_recipe(load_recipe(path, ["seed=3"]), out)
     assert result.finished and result.stages_trained == ["first", "second"]
@@ -83,8 +51,8 @@ def test_a_recipe_trains_each_stage_from_the_one_before_and_becomes_a_run_of_the
         train_recipe(load_recipe(path, ["seed=4"]), out)
 
 
-def test_a_stopped_recipe_goes_on_from_its_stage_and_without_a_choice_keeps_the_last_policy(tmp_path):
-    path = _recipe(tmp_path, choose="")
+def test_a_stopped_recipe_goes_on_from_its_stage_and_without_a_choice_keeps_the_last_policy(tmp_path, tiny_recipe):
+    path = tiny_recipe(tmp_path, choose="")
     recipe = load_recipe(path)
     out = tmp_path / "out"
     # stage 1 stopped at 128 of its 256 steps, as a stop leaves it (the budget may grow on a resume)
@@ -118,8 +86,8 @@ def test_a_stopped_recipe_goes_on_from_its_stage_and_without_a_choice_keeps_the_
     ('[[stage]]\nname = "a"\nconfig = "first.toml"\n[choose]\ntargets = "fast"\n', "no such set of targets"),
     ('[[stage]]\nname = "a"\nconfig = "first.toml"\n[choose]\nseeds = 3\n', "unknown [choose] key"),
 ])
-def test_a_bad_recipe_is_refused_in_one_line_before_anything_trains(tmp_path, text, message):
-    _recipe(tmp_path)
+def test_a_bad_recipe_is_refused_in_one_line_before_anything_trains(tmp_path, tiny_recipe, text, message):
+    tiny_recipe(tmp_path)
     (tmp_path / "warm.toml").write_text('extends = "first.toml"\ninit_from = "runs/x"\n')
     (tmp_path / "bad.toml").write_text(text)
     with pytest.raises(InputError, match=message.replace("[", r"\[")) as error:
@@ -127,9 +95,9 @@ def test_a_bad_recipe_is_refused_in_one_line_before_anything_trains(tmp_path, te
     assert "\n" not in str(error.value)
 
 
-def test_a_recipe_will_not_write_into_a_folder_that_is_not_its_own(tmp_path):
+def test_a_recipe_will_not_write_into_a_folder_that_is_not_its_own(tmp_path, tiny_recipe):
     (tmp_path / "out").mkdir()
     (tmp_path / "out" / "notes.txt").write_text("mine")
     with pytest.raises(InputError, match="not a recipe's folder"):
-        train_recipe(load_recipe(_recipe(tmp_path)), tmp_path / "out")
+        train_recipe(load_recipe(tiny_recipe(tmp_path)), tmp_path / "out")
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["notes.txt"]

@@ -77,6 +77,23 @@ def test_trials_write_their_records_and_a_recorded_trial_is_not_run_again(tmp_pa
     assert (records / names[1] / "evaluation" / "gait.json").is_file()
 
 
+def test_a_recipe_sweep_trains_every_stage_of_each_trial_and_records_the_plan(tmp_path, tiny_recipe):
+    path = tiny_recipe(tmp_path)
+    spec = parse_sweep({"recipe": path.name, "base": {"envs": 2}, "grid": {"seed": [0]},
+                        "conditions": {"on": {}, "off": {"reward_weights.planar": 0.0}},
+                        "evaluate": {"episodes": 1}, "records": {"prefix": "smoke"}}, source=str(tmp_path / "s.toml"))
+    assert [t.trial_id for t in spec.trials] == ["condition=on,seed=0", "condition=off,seed=0"]
+    assert spec.trials[1].recipe["stages"][0]["config"]["reward_weights"] == {"planar": 0.0}
+    records = tmp_path / "records"
+    result = run_sweep(spec, tmp_path / "sweep", cpus=2, records=records)
+    assert {row["status"] for row in result.rows} == {"ok"}
+    assert {int(float(row["train_env_steps"])) for row in result.rows} == {512}  # 256 a stage
+    record = records / "smoke-condition-off-seed-0"
+    assert (record / "evaluation" / "gait.json").is_file() and (record / "recipe.json").is_file()
+    assert "planar = 0.0" in (record / "stages" / "first" / "config.toml").read_text()
+    assert "planar = 0.0" in (record / "config.toml").read_text()
+
+
 @pytest.mark.slow  # a sweep killed and resumed in subprocesses (a minute or more); make test-all runs it
 def test_killed_sweep_resumes_only_unfinished_trials(tmp_path):
     sweep_file = tmp_path / "s.toml"

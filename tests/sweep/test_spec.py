@@ -35,7 +35,14 @@ def test_shipped_sweeps_parse_at_both_scales():
     assert off and all(t.config.reward_weights == {"planar": 0.0} and t.config.ppo.mirror_policy for t in off)
     reinforce = load_sweep("sweeps/matrix_reinforce.toml")
     assert len(reinforce.trials) == 10 and reinforce.trials[0].config.reinforce.max_env_steps == 20_000_000
-    for name in ("matrix_ppo", "matrix_reinforce", "reinforce_ablation"):
+    kinematics = load_sweep("sweeps/matrix_kinematics.toml")
+    assert len(kinematics.trials) == 10 and kinematics.records_prefix == "matrix-ppo"
+    off = [t for t in kinematics.trials if t.params["condition"] == "kinematics_no_planar"]
+    assert all(stage["config"]["reward_weights"]["planar"] == 0.0 and stage["config"]["seed"] == t.params["seed"]
+               for t in off for stage in t.recipe["stages"])
+    smoke = load_sweep("sweeps/matrix_kinematics.toml", smoke=True)
+    assert len(smoke.trials) == 2 and all(stage["config"]["steps"] == 1024 for stage in smoke.trials[0].recipe["stages"])
+    for name in ("matrix_ppo", "matrix_reinforce", "reinforce_ablation", "matrix_kinematics"):
         assert load_sweep(f"sweeps/{name}.toml").records_prefix  # a smoke run must not write the real records
         assert load_sweep(f"sweeps/{name}.toml", smoke=True).records_prefix is None
 
@@ -78,6 +85,9 @@ def test_conditions_change_one_thing_each_and_cross_the_grid():
         ({"conditions": {"a": 3}}, "conditions.a must be a table"),
         ({"conditions": {"a b": {}}}, "condition name 'a b'"),
         ({"conditions": {"a": {"reinforce.gama": 1.0}}}, "unknown config key"),
+        ({"recipe": 3}, "recipe must be a recipe file's path"),
+        ({"recipe": "recipes/missing.toml"}, "no such recipe file"),
+        ({"recipe": "recipes/kinematics_58.toml", "grid": {"sed": [0]}}, "unknown config key"),
     ],
 )
 def test_bad_sweep_files_name_the_field(data, message):

@@ -21,6 +21,7 @@ import os
 import socket
 import time
 from dataclasses import dataclass, field
+from types import SimpleNamespace
 from pathlib import Path
 from typing import Any
 from urllib.parse import urlparse
@@ -83,7 +84,14 @@ def run_trial(tune_config: dict[str, Any]) -> dict[str, Any]:
         # report the stored result instead of training again.
         return json.loads(done.read_text())
     run = RunDir(run_dir)
-    if run.is_run() and run.checkpoints():
+    if trial.get("recipe"):
+        from planargait.pipelines.recipe import recipe_from_plan, train_recipe
+
+        recipe = train_recipe(recipe_from_plan(trial["recipe"]), run_dir)
+        if not recipe.finished:
+            raise RuntimeError(f"trial {trial['id']} stopped by {recipe.stopped_by}; --resume goes on with it")
+        result = SimpleNamespace(counters={"env_steps": _recipe_env_steps(run_dir)})
+    elif run.is_run() and run.checkpoints():
         result = train(config, resume=run_dir)
     else:
         if run_dir.exists():
@@ -105,6 +113,14 @@ def run_trial(tune_config: dict[str, Any]) -> dict[str, Any]:
 
     atomic_write_text(done, json.dumps(metrics, allow_nan=True) + "\n")
     return metrics
+
+
+def _recipe_env_steps(run_dir: Path) -> int:
+    """A recipe's env steps: the sum of its stages' (each one's newest checkpoint)."""
+    from planargait.layout import checkpoint_step
+
+    stages = [RunDir(stage).checkpoints() for stage in sorted(RunLayout(run_dir).stages.iterdir())]
+    return sum(checkpoint_step(found[-1]) for found in stages if found)
 
 
 def connect(address: str | None, cpus: int | None):
@@ -157,7 +173,8 @@ def run_sweep(spec: SweepSpec, out: str | Path, address: str | None = None, cpus
         {"id": t.trial_id, "config": t.config.to_dict(), "run_dir": str(out / "trials" / t.trial_id),
          "episodes": spec.eval_episodes, "eval_seed": spec.eval_seed,
          "fail": bool(fail_trials and t.trial_id in fail_trials), "params": t.params,
-         "record": str(record_root / record_name(spec.records_prefix, t.trial_id)) if record_root else ""}
+         "record": str(record_root / record_name(spec.records_prefix, t.trial_id)) if record_root else "",
+         "recipe": t.recipe}
         for t in spec.trials
     ]
     if retry_failed and not resume:

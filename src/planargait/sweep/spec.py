@@ -25,6 +25,10 @@
     [smoke]                     # --smoke: these settings on top, for a run in minutes
     steps = 2048
     grid = { seed = [0, 1] }
+
+A top-level ``recipe = "../recipes/NAME.toml"`` (relative to the sweep file) makes every trial that recipe
+(``planargait train --recipe``): [base], the grid, the conditions and [smoke] are then settings on every
+stage, over each stage's own config file.
 """
 
 from __future__ import annotations
@@ -41,7 +45,7 @@ import numpy as np
 from planargait.errors import InputError, unknown_name
 from planargait.learn.config import TrainConfig, apply_overrides, config_from_dict, read_toml_file
 
-TOP_KEYS = ("name", "base", "grid", "conditions", "random", "evaluate", "records", "smoke")
+TOP_KEYS = ("name", "recipe", "base", "grid", "conditions", "random", "evaluate", "records", "smoke")
 DISTRIBUTIONS = ("uniform", "loguniform", "choice", "randint")
 
 
@@ -51,7 +55,8 @@ class Trial:
 
     trial_id: str
     params: dict[str, Any]
-    config: TrainConfig
+    config: TrainConfig  # with a recipe: its last stage's
+    recipe: dict[str, Any] | None = None  # planargait.pipelines.recipe.Recipe.plan(), every setting applied
 
 
 @dataclass
@@ -91,7 +96,8 @@ def parse_sweep(data: dict[str, Any], source: str = "sweep", smoke: bool = False
         raise InputError(f"{source}: evaluate.episodes must be an integer >= 1, got {episodes!r}")
     if not isinstance(seed, int) or isinstance(seed, bool):
         raise InputError(f"{source}: evaluate.seed must be an integer, got {seed!r}")
-    base_config = config_from_dict(base, source=f"{source} [base]")
+    recipe_path = _recipe_path(data, source)
+    base_config = config_from_dict({} if recipe_path else base, source=f"{source} [base]")
     for key, values in grid.items():
         if not isinstance(values, list):
             raise InputError(f"{source}: grid.{key} must be a list of values, got {values!r}")
@@ -103,12 +109,17 @@ def parse_sweep(data: dict[str, Any], source: str = "sweep", smoke: bool = False
     trials = []
     combos = list(itertools.product(*grid.values())) if grid else [()]
     for condition, settings in (conditions or {"": {}}).items():
-        condition_config = _trial_config(base_config, settings, f"{source} [conditions] {condition}")
+        if recipe_path is None:
+            condition_config = _trial_config(base_config, settings, f"{source} [conditions] {condition}")
         for combo in combos:
             for sample in samples or [{}]:
                 params = ({"condition": condition} if conditions else {}) | dict(zip(grid, combo)) | sample
-                config = _trial_config(condition_config, {k: v for k, v in params.items() if k != "condition"},
-                                       source)
+                swept_values = {k: v for k, v in params.items() if k != "condition"}
+                if recipe_path is not None:
+                    trials.append(_recipe_trial(recipe_path, {**_flatten(base), **settings, **swept_values},
+                                                params, f"{source} [conditions] {condition}" if condition else source))
+                    continue
+                config = _trial_config(condition_config, swept_values, source)
                 trials.append(Trial(trial_id=_trial_id(params), params=params, config=config))
     ids = [t.trial_id for t in trials]
     if len(set(ids)) != len(ids):
@@ -125,6 +136,27 @@ def parse_sweep(data: dict[str, Any], source: str = "sweep", smoke: bool = False
         raise InputError(f"{source}: records.prefix must be a non-empty string, got {prefix!r}")
     return SweepSpec(name=name, trials=trials, swept=swept, eval_episodes=episodes, eval_seed=seed, source=source,
                      records_prefix=prefix)
+
+
+def _recipe_path(data: dict[str, Any], source: str) -> Path | None:
+    recipe = data.get("recipe")
+    if recipe is None:
+        return None
+    if not isinstance(recipe, str) or not recipe:
+        raise InputError(f"{source}: recipe must be a recipe file's path, relative to the sweep file, got {recipe!r}")
+    return Path(source).parent / recipe
+
+
+def _recipe_trial(path: Path, settings: dict[str, Any], params: dict[str, Any], source: str) -> Trial:
+    """A trial that trains the recipe in ``path`` with ``settings`` (dotted keys) on every stage."""
+    from planargait.pipelines.recipe import load_recipe
+
+    items = [f"{key}={_toml_literal(value)}" for key, value in settings.items()]
+    try:
+        recipe = load_recipe(path, items)
+    except InputError as error:
+        raise InputError(f"{source}: {error}") from None
+    return Trial(trial_id=_trial_id(params), params=params, config=recipe.stages[-1].config, recipe=recipe.plan())
 
 
 def _conditions(table: dict[str, Any], source: str) -> dict[str, dict[str, Any]]:
