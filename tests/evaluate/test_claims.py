@@ -45,10 +45,13 @@ def test_the_paper_claims_on_summaries():
     groups = {"proposed": [summary(0.95 + 0.01 * i, 1.0, 2.0 + i) for i in range(5)],
               "comparative": [summary(0.6 + 0.01 * i, 3.0, 13.0 + i) for i in range(5)],
               "humanlike": [summary(0.99, 3.0 + 0.1 * i, 1.0) for i in range(5)],
-              "humanlike_no_planar": [summary(0.99, 1.0 + 0.1 * i, 1.0) for i in range(5)]}
+              "humanlike_no_planar": [summary(0.99, 1.0 + 0.1 * i, 1.0) for i in range(5)],
+              "kinematics": [summary(0.99, 1.0 + 0.1 * i, 1.0) for i in range(5)],
+              "kinematics_no_planar": [summary(0.99, 2.0 + 0.1 * i, 1.0) for i in range(5)]}
     results = {r.claim.name: r for r in claims_table(groups)}
     assert {name: results[name].verdict for name in ("heel_strike", "pv3", "pv1_symmetry")} == dict.fromkeys(
         ("heel_strike", "pv3", "pv1_symmetry"), "holds")
     assert results["rad_is_heel_bonus"].verdict == "open"  # no heel_bonus seeds
     assert results["humanlike_planar_pv3"].verdict == "fails"  # the planar term's condition has the more PV3
-    assert len(CLAIMS) == 7 and markdown(list(results.values())).count("\n") == 8
+    assert results["kinematics_planar_pv3"].verdict == "holds"  # 1 point less PV3 with the planar term
+    assert len(CLAIMS) == 8 and markdown(list(results.values())).count("\n") == 9

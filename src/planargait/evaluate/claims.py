@@ -78,6 +78,8 @@ CLAIMS: tuple[Claim, ...] = (
           _legs_mean("pv", 2), "pv3", "proposed", "less"),
     Claim("humanlike_planar_pv3", "with the gait-event penalties (humanlike), the planar term still lowers PV3",
           "PV3 % (mean of legs)", _legs_mean("pv", 2), "humanlike", "humanlike_no_planar", "less"),
+    Claim("kinematics_planar_pv3", "with the kinematics recipe (human joints), the planar term still lowers PV3",
+          "PV3 % (mean of legs)", _legs_mean("pv", 2), "kinematics", "kinematics_no_planar", "less"),
 )
 
 
