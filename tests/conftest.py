@@ -59,4 +59,5 @@ def tiny_recipe():
         path.write_text('[[stage]]\nname = "first"\nconfig = "first.toml"\n'
                         '[[stage]]\nname = "second"\nconfig = "second.toml"\n' + choose)
         return path
+    make.choice = TINY_CHOICE
     return make

@@ -232,7 +232,7 @@ def _train_recipe(path: Path, out: Path | None, values: dict, overrides: list[st
     from planargait.pipelines.recipe import load_recipe, train_recipe
 
     plan = load_recipe(path, overrides, values)
-    out = out or Path("runs") / f"{path.stem}-s{plan.stages[0].config.seed}-{time.strftime('%Y%m%d-%H%M%S')}"
+    out = out or Path("runs") / f"{path.stem}-s{plan.last_config.seed}-{time.strftime('%Y%m%d-%H%M%S')}"
     result = train_recipe(plan, out)
     if result.finished:
         console.print(f"recipe {path} finished; run folder {result.run} (its stages in {result.run / 'stages'})")

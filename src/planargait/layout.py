@@ -13,6 +13,7 @@
       selected_from.txt           in a run of one chosen checkpoint of another: which one ...
       validation.csv              ... and every checkpoint's validation row (scripts/validate_checkpoints.py)
       recipe.json, stages/NAME/   a recipe's run (planargait train --recipe): its plan, each stage's run
+      alternatives/NAME/          a recipe of alternatives: each one's recipe folder (alternatives.csv: which)
       evaluation/                 the default evaluation (EvaluationLayout)
       evaluation-[ENGINE-]SEED-EPISODES/   a named one (scripts/record_run.py)
 
@@ -39,6 +40,7 @@ from pathlib import Path
 CONFIG_FILE = "config.toml"
 RECIPE_FILE = "recipe.json"
 STAGES_DIR = "stages"
+ALTERNATIVES_DIR = "alternatives"
 METRICS_FILE = "metrics.csv"
 TENSORBOARD_DIR = "tb"
 CHECKPOINTS_DIR = "checkpoints"
@@ -150,6 +152,16 @@ class RunLayout:
     def stages(self) -> Path:
         """In a recipe's folder: one run folder per stage, by its name."""
         return self.path / STAGES_DIR
+
+    @property
+    def alternatives(self) -> Path:
+        """In a recipe of alternatives' folder: each alternative's recipe folder, by its name."""
+        return self.path / ALTERNATIVES_DIR
+
+    @property
+    def alternatives_table(self) -> Path:
+        """Beside ``alternatives``: each one's row on the validation seeds, the choice marked."""
+        return self.path / "alternatives.csv"
 
     def start(self, index: int) -> Path:
         return self.path / STARTS_DIR / f"start-{index}"

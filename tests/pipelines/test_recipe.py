@@ -11,6 +11,8 @@ from planargait.learn.config import load_config_file
 from planargait.learn.runs import RunDir, read_checkpoint
 from planargait.pipelines.recipe import load_recipe, train_recipe
 
+CHOICE = "[choose]\nseed = 500\nepisodes = 1\n"
+
 def test_a_recipe_trains_each_stage_from_the_one_before_and_becomes_a_run_of_the_chosen_checkpoint(tmp_path, tiny_recipe):
     path = tiny_recipe(tmp_path)
     out = tmp_path / "out"
@@ -78,7 +80,7 @@ def test_a_stopped_recipe_goes_on_from_its_stage_and_without_a_choice_keeps_the_
     ('[[stage]]\nname = "a"\n', "exactly a name and a config"),
     ('[[stage]]\nname = "a b"\nconfig = "first.toml"\n', "letters, digits"),
     ('[[stage]]\nname = "a"\nconfig = "first.toml"\n[[stage]]\nname = "a"\nconfig = "first.toml"\n',
-     "already named"),
+     "is taken"),
     ('[[stage]]\nname = "a"\nconfig = "missing.toml"\n', "no such config file"),
     ('[[stage]]\nname = "a"\nconfig = "first.toml"\n[[stage]]\nname = "b"\nconfig = "warm.toml"\n',
      "leave it out of its config"),
@@ -101,3 +103,62 @@ def test_a_recipe_will_not_write_into_a_folder_that_is_not_its_own(tmp_path, tin
     with pytest.raises(InputError, match="not a recipe's folder"):
         train_recipe(load_recipe(tiny_recipe(tmp_path)), tmp_path / "out")
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["notes.txt"]
+
+
+def _alternatives(folder, tiny_recipe, choose=CHOICE):
+    for name in ("a", "b"):
+        (folder / name).mkdir()
+        tiny_recipe(folder / name, choose="" if name == "b" else tiny_recipe.choice)
+    path = folder / "either.toml"
+    path.write_text('[[alternative]]\nname = "a"\nrecipe = "a/recipe.toml"\n'
+                    '[[alternative]]\nname = "b"\nrecipe = "b/recipe.toml"\n' + choose)
+    return path
+
+
+def test_a_recipe_of_alternatives_trains_each_and_becomes_a_run_of_the_one_chosen_on_validation_seeds(tmp_path, tiny_recipe):
+    import csv
+
+    out = tmp_path / "out"
+    result = train_recipe(load_recipe(_alternatives(tmp_path, tiny_recipe), ["seed=1"]), out)
+    assert result.finished and result.stages_trained == ["a/first", "a/second", "b/first", "b/second"]
+    rows = list(csv.DictReader(open(out / "alternatives.csv")))
+    assert [row["alternative"] for row in rows] == ["a", "b"] and [row["chosen"] for row in rows].count("True") == 1
+    ranks = [(int(row["targets_missed"]), int(row["falls"]), float(row["mean_waveform_rms_deg"])) for row in rows]
+    chosen = next(row["alternative"] for row in rows if row["chosen"] == "True")
+    assert ranks[["a", "b"].index(chosen)] == min(ranks)  # the first of equals
+    assert chosen == "a" or ranks[0] > ranks[1]
+    picked = RunDir(out / "alternatives" / chosen)
+    assert (out / "policy.safetensors").read_bytes() == picked.policy_path.read_bytes()
+    assert RunDir(out).config_path.read_text() == picked.config_path.read_text()
+    assert load_config_file(out / "alternatives" / "b" / "stages" / "second" / "config.toml").seed == 1
+    from planargait.evaluate.records import write_record
+
+    record = write_record(out, tmp_path / "record", None)
+    assert (record / "alternatives.csv").read_text() == (out / "alternatives.csv").read_text()
+    for name in ("a", "b"):
+        assert (record / "alternatives" / name / "recipe.json").is_file()
+        assert (record / "alternatives" / name / "stages" / "second" / "metrics.csv").is_file()
+    assert (record / "alternatives" / "a" / "validation.csv").is_file()
+    assert not list(record.rglob("*.safetensors"))
+    assert train_recipe(load_recipe(tmp_path / "either.toml", ["seed=1"]), out).stages_trained == []
+
+
+@pytest.mark.parametrize("text, message", [
+    ('[[alternative]]\nname = "a"\nrecipe = "a/recipe.toml"\n[[alternative]]\nname = "b"\nrecipe = "b/recipe.toml"\n',
+     "needs a [choose] table"),
+    ('[[alternative]]\nname = "a"\nrecipe = "a/recipe.toml"\n' + CHOICE, "two or more"),
+    ('[[alternative]]\nname = "a"\nrecipe = "a/recipe.toml"\n[[alternative]]\nname = "a"\nrecipe = "b/recipe.toml"\n'
+     + CHOICE, "is taken"),
+    ('[[alternative]]\nname = "a"\nrecipe = "either.toml"\n[[alternative]]\nname = "b"\nrecipe = "b/recipe.toml"\n'
+     + CHOICE, "not alternatives of alternatives"),
+    ('[[alternative]]\nname = "a"\nrecipe = "a/missing.toml"\n[[alternative]]\nname = "b"\nrecipe = "b/recipe.toml"\n'
+     + CHOICE, "no such recipe file"),
+    ('[[stage]]\nname = "s"\nconfig = "a/first.toml"\n[[alternative]]\nname = "a"\nrecipe = "a/recipe.toml"\n',
+     "not both"),
+])
+def test_a_bad_recipe_of_alternatives_is_refused_in_one_line(tmp_path, tiny_recipe, text, message):
+    _alternatives(tmp_path, tiny_recipe)
+    (tmp_path / "bad.toml").write_text(text)
+    with pytest.raises(InputError, match=message.replace("[", r"\[")) as error:
+        load_recipe(tmp_path / "bad.toml")
+    assert "\n" not in str(error.value)

@@ -65,6 +65,30 @@ def is_recorded(target: Path) -> bool:
     return record.evaluation.gait.is_file() and record.config.is_file()
 
 
+def _copy_recipe(source: RunLayout, record: RunLayout) -> None:
+    """A recipe's run: its plan, each stage's settings, starts and thinned curves, and for a recipe of
+    alternatives, each alternative's the same way and the table of the choice."""
+    if not source.recipe.is_file():
+        return
+    record.path.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(record.recipe, source.recipe.read_text())
+    for stage in sorted(p for p in source.stages.glob("*") if RunLayout(p).config.is_file()):
+        made, kept = RunLayout(stage), RunLayout(record.stages / stage.name)
+        kept.path.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(kept.config, made.config.read_text())
+        atomic_write_text(kept.metrics, thin_metrics(made.metrics.read_text()))
+        if made.starts_summary.is_file():
+            atomic_write_text(kept.starts_summary, made.starts_summary.read_text())
+    if source.alternatives_table.is_file():
+        atomic_write_text(record.alternatives_table, source.alternatives_table.read_text())
+    for alternative in sorted(p for p in source.alternatives.glob("*") if p.is_dir()):
+        made, kept = RunLayout(alternative), RunLayout(record.alternatives / alternative.name)
+        _copy_recipe(made, kept)
+        for choice in (made.selected_from, made.selection):
+            if choice.is_file():
+                atomic_write_text(kept.path / choice.name, choice.read_text())
+
+
 def write_record(run: Path, target: Path, evaluation: Path | None) -> Path:
     """Copy the record of ``run`` (and of its ``evaluation`` folder, if any) into ``target``.
 
@@ -85,15 +109,7 @@ def write_record(run: Path, target: Path, evaluation: Path | None) -> Path:
     for choice in (source.starts_summary, source.selected_from, source.selection):  # which start, which checkpoint
         if choice.is_file():
             atomic_write_text(record.path / choice.name, choice.read_text())
-    if source.recipe.is_file():  # a recipe's run: its plan, and each stage's settings, starts and curves
-        atomic_write_text(record.recipe, source.recipe.read_text())
-        for stage in sorted(p for p in source.stages.glob("*") if RunLayout(p).config.is_file()):
-            made, kept = RunLayout(stage), RunLayout(record.stages / stage.name)
-            kept.path.mkdir(parents=True, exist_ok=True)
-            atomic_write_text(kept.config, made.config.read_text())
-            atomic_write_text(kept.metrics, thin_metrics(made.metrics.read_text()))
-            if made.starts_summary.is_file():
-                atomic_write_text(kept.starts_summary, made.starts_summary.read_text())
+    _copy_recipe(source, record)
     if evaluation is not None:
         evaluated, kept = EvaluationLayout(evaluation), record.evaluation
         kept.path.mkdir(exist_ok=True)

@@ -14,15 +14,32 @@ A recipe file (``recipes/``)::
     episodes = 20
     targets = "kinematics"    # planargait.evaluate.targets.TARGET_SETS
 
+A recipe of alternatives trains each of several recipes and keeps the one whose walker misses the fewest
+targets on the validation seeds of its ``[choose]`` (required), then falls least, then has the lowest mean
+waveform RMS; of equals, the first::
+
+    [[alternative]]
+    name = "target-1.19"
+    recipe = "kinematics_58.toml"   # a recipe of stages, relative to this file
+    [[alternative]]
+    name = "target-1.3"
+    recipe = "kinematics_51.toml"
+    [choose]
+    seed = 500
+    episodes = 20
+
 The seed and any ``--set`` override apply to every stage. The recipe's folder::
 
     OUT/
       recipe.json             the plan (each stage's full settings, the choice) and the stages finished
       stages/NAME/            each stage, a run folder (stage 2 on starts from stage 1's policy.safetensors)
+      alternatives/NAME/      or, for a recipe of alternatives, each alternative's recipe folder ...
+      alternatives.csv        ... and each one's row on the validation seeds, the choice marked
       config.toml, policy.safetensors, metrics.csv, ...
                               once every stage is done: a run of the chosen checkpoint (or of the last
-                              stage's policy), so that evaluate, scripts/record_run.py and a sweep read it
-                              as any finished run; selected_from.txt and validation.csv say which
+                              stage's policy, or of the chosen alternative), so that evaluate,
+                              scripts/record_run.py and a sweep read it as any finished run;
+                              selected_from.txt and validation.csv say which
 
 Run the same command again to continue after a stop: finished stages are kept, a started one resumes
 from its newest checkpoint.
@@ -44,6 +61,7 @@ from planargait.learn.config import TrainConfig, apply_overrides, apply_values, 
     load_config_file, read_toml_file
 
 CHOOSE_KEYS = ("seed", "episodes", "targets", "every")
+PLAN_KEYS = ("stages", "choose", "alternatives")  # what must match for a recipe's folder to go on
 
 
 @dataclass
@@ -67,12 +85,21 @@ class Recipe:
     stages: list[Stage]
     choose: Choice | None = None
     source: str = "recipe"
+    alternatives: dict[str, Recipe] = field(default_factory=dict)  # instead of stages: recipes to choose among
 
     def plan(self) -> dict[str, Any]:
         """What ``recipe.json`` holds (besides the stages finished): every stage's full settings, the choice."""
-        return {"source": self.source,
+        plan = {"source": self.source,
                 "stages": [{"name": s.name, "config": s.config.to_dict()} for s in self.stages],
                 "choose": None if self.choose is None else dict(vars(self.choose))}
+        if self.alternatives:
+            plan["alternatives"] = {name: recipe.plan() for name, recipe in self.alternatives.items()}
+        return plan
+
+    @property
+    def last_config(self) -> TrainConfig:
+        """The settings of the last stage (of the first alternative's, for a recipe of alternatives)."""
+        return self.stages[-1].config if self.stages else next(iter(self.alternatives.values())).last_config
 
     def stage_config(self, index: int, out: Path) -> TrainConfig:
         """Stage ``index``'s settings as it trains: after the first, warm-started from the stage before."""
@@ -103,10 +130,15 @@ def load_recipe(path: str | Path, overrides: list[str] | None = None, values: di
 
 
 def recipe_from_dict(data: dict[str, Any], folder: Path, source: str, overrides: list[str],
-                     values: dict[str, Any]) -> Recipe:
+                     values: dict[str, Any], nested: bool = False) -> Recipe:
     for key in data:
-        if key not in ("stage", "choose"):
-            raise unknown_name(f"recipe table in {source}:", key, ("stage", "choose"))
+        if key not in ("stage", "alternative", "choose"):
+            raise unknown_name(f"recipe table in {source}:", key, ("stage", "alternative", "choose"))
+    if "alternative" in data:
+        if "stage" in data or nested:
+            raise InputError(f"{source}: a recipe has [[stage]] tables or [[alternative]] recipes of stages, not both "
+                             "and not alternatives of alternatives")
+        return _alternatives(data, folder, source, overrides, values)
     tables = data.get("stage")
     if not isinstance(tables, list) or not tables:
         raise InputError(f"{source}: no [[stage]]; give each stage as [[stage]] with a name and a config file")
@@ -117,10 +149,7 @@ def recipe_from_dict(data: dict[str, Any], folder: Path, source: str, overrides:
             raise InputError(f"{where} must have exactly a name and a config (a --config file), "
                              f"got {sorted(table) if isinstance(table, dict) else table!r}")
         name, config_file = table["name"], table["config"]
-        if not isinstance(name, str) or not name or not name.replace("_", "").replace("-", "").isalnum():
-            raise InputError(f"{where}: name {name!r} must be letters, digits, - and _")
-        if name in (s.name for s in stages):
-            raise InputError(f"{where}: a stage is already named {name!r}; give each stage its own name")
+        _check_name(name, where, {s.name for s in stages})
         if not isinstance(config_file, str):
             raise InputError(f"{where}: config must be a file name, got {config_file!r}")
         config = load_config_file(folder / config_file)
@@ -134,6 +163,41 @@ def recipe_from_dict(data: dict[str, Any], folder: Path, source: str, overrides:
                 raise InputError(f"{where}: init_from is {config.init_from!r}; a stage after the first starts from "
                                  "the stage before, so leave it out of its config")
         stages.append(Stage(name, config))
+    return Recipe(stages, _choice(data, source), source)
+
+
+def _alternatives(data: dict[str, Any], folder: Path, source: str, overrides: list[str],
+                  values: dict[str, Any]) -> Recipe:
+    tables = data["alternative"]
+    if not isinstance(tables, list) or len(tables) < 2:
+        raise InputError(f"{source}: give two or more [[alternative]] tables, each with a name and a recipe file")
+    alternatives: dict[str, Recipe] = {}
+    for number, table in enumerate(tables, start=1):
+        where = f"{source}: alternative {number}"
+        if not isinstance(table, dict) or set(table) != {"name", "recipe"}:
+            raise InputError(f"{where} must have exactly a name and a recipe (a recipe file of stages), "
+                             f"got {sorted(table) if isinstance(table, dict) else table!r}")
+        name, path = table["name"], table["recipe"]
+        _check_name(name, where, alternatives)
+        if not isinstance(path, str):
+            raise InputError(f"{where}: recipe must be a file name, got {path!r}")
+        path = folder / path
+        inner = read_toml_file(path, "recipe", f" (named by {source})")
+        alternatives[name] = recipe_from_dict(inner, path.parent, str(path), overrides, values, nested=True)
+    choose = _choice(data, source)
+    if choose is None:
+        raise InputError(f"{source}: a recipe of alternatives needs a [choose] table: the validation seeds to choose on")
+    return Recipe([], choose, source, alternatives)
+
+
+def _check_name(name: Any, where: str, taken) -> None:
+    if not isinstance(name, str) or not name or not name.replace("_", "").replace("-", "").replace(".", "").isalnum():
+        raise InputError(f"{where}: name {name!r} must be letters, digits, ., - and _")
+    if name in taken:
+        raise InputError(f"{where}: the name {name!r} is taken; give each its own name")
+
+
+def _choice(data: dict[str, Any], source: str) -> Choice | None:
     choose = None
     if "choose" in data:
         table = data["choose"]
@@ -155,7 +219,7 @@ def recipe_from_dict(data: dict[str, Any], folder: Path, source: str, overrides:
             check_validation_settings(choose.seed, choose.episodes, choose.targets, choose.every)
         except InputError as error:
             raise InputError(f"{source}: choose: {error}") from None
-    return Recipe(stages, choose, source)
+    return choose
 
 
 def recipe_from_plan(plan: dict[str, Any]) -> Recipe:
@@ -163,7 +227,8 @@ def recipe_from_plan(plan: dict[str, Any]) -> Recipe:
     stages = [Stage(s["name"], config_from_dict(copy.deepcopy(s["config"]), source=f"recipe stage {s['name']}"))
               for s in plan["stages"]]
     choose = None if plan.get("choose") is None else Choice(**plan["choose"])
-    return Recipe(stages, choose, plan.get("source", "recipe"))
+    alternatives = {name: recipe_from_plan(inner) for name, inner in plan.get("alternatives", {}).items()}
+    return Recipe(stages, choose, plan.get("source", "recipe"), alternatives)
 
 
 def train_recipe(recipe: Recipe, out: str | Path) -> RecipeResult:
@@ -176,7 +241,7 @@ def train_recipe(recipe: Recipe, out: str | Path) -> RecipeResult:
     plan = recipe.plan()
     if state_path.is_file():
         state = json.loads(state_path.read_text())
-        if {k: state.get(k) for k in ("stages", "choose")} != {k: plan[k] for k in ("stages", "choose")}:
+        if {k: state.get(k) for k in PLAN_KEYS} != {k: plan.get(k) for k in PLAN_KEYS}:
             raise InputError(f"{out} holds another recipe (its {RECIPE_FILE} differs: a stage's settings, the seed or "
                              "the choice); give a new --out, or the same recipe and settings to continue it")
     elif out.exists() and any(out.iterdir()):
@@ -187,6 +252,8 @@ def train_recipe(recipe: Recipe, out: str | Path) -> RecipeResult:
         atomic_write_text(state_path, json.dumps(state, indent=2) + "\n")
     if RunLayout(out).config.is_file():
         return RecipeResult(out, True)
+    if recipe.alternatives:
+        return _train_alternatives(recipe, out)
     trained = []
     for index, stage in enumerate(recipe.stages):
         if stage.name in state["finished_stages"]:
@@ -221,3 +288,25 @@ def _make_the_run(recipe: Recipe, out: Path) -> None:
     choose = recipe.choose
     validation = validate_checkpoints(last, choose.seed, choose.episodes, choose.targets, choose.every)
     select_checkpoint(last, validation, out, into=True)
+
+
+def _train_alternatives(recipe: Recipe, out: Path) -> RecipeResult:
+    """Each alternative into ``out/alternatives/NAME``, then ``out`` a run of the one chosen on validation seeds."""
+    from planargait.pipelines.selection import choose_among
+
+    runs, trained = {}, []
+    for name, alternative in recipe.alternatives.items():
+        runs[name] = RunLayout(out).alternatives / name
+        result = train_recipe(alternative, runs[name])
+        trained += [f"{name}/{stage}" for stage in result.stages_trained]
+        if not result.finished:
+            return RecipeResult(out, False, result.stopped_by, trained)
+    choose = recipe.choose
+    validation = choose_among(runs, out, choose.seed, choose.episodes, choose.targets)
+    chosen = RunLayout(runs[validation.best["alternative"]])
+    made = RunLayout(out)
+    for path in sorted(chosen.path.iterdir()):  # the chosen run's files; config.toml, which makes out a run, last
+        if path.is_file() and path.name not in (made.recipe.name, made.config.name):
+            shutil.copyfile(path, out / path.name)
+    atomic_write_text(made.config, chosen.config.read_text())
+    return RecipeResult(out, True, None, trained)

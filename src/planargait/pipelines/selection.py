@@ -77,23 +77,50 @@ def validate_checkpoints(run: Path, seed: int = 100, episodes: int = 10, targets
     from planargait.pipelines.evaluation import evaluate
 
     folder = run / f"validation-{seed}-{episodes}"
-    rows = []
-    for checkpoint in track(checkpoints, description=f"validating {len(checkpoints)} checkpoints", disable=not progress):
-        out = folder / checkpoint.stem
-        if not EvaluationLayout(out).is_evaluation():
-            evaluate(checkpoint, out=out, episodes=episodes, seed=seed, figures=False)
-        summary = GaitReport.load(EvaluationLayout(out).gait)  # parsed once for the rank and the names
-        missed, falls, mean_rms = target_rank(summary, TARGET_SETS[targets])
-        rows.append({"env_steps": checkpoint_step(checkpoint), "checkpoint": checkpoint.name, "targets_missed": missed,
-                     "falls": falls, "mean_waveform_rms_deg": round(mean_rms, 2),
-                     "missed": " ".join(unmet_targets(summary, TARGET_SETS[targets])), **gait_along_training(summary)})
-    best = min(reversed(rows), key=lambda row: (row["targets_missed"], row["falls"], row["mean_waveform_rms_deg"]))
+    rows = [{"env_steps": checkpoint_step(checkpoint), "checkpoint": checkpoint.name,
+             **validation_row(checkpoint, folder / checkpoint.stem, seed, episodes, targets)}
+            for checkpoint in track(checkpoints, description=f"validating {len(checkpoints)} checkpoints",
+                                    disable=not progress)]
+    best = min(reversed(rows), key=rank)
+    return Validation(rows, best, *_write_table(rows, best, folder / "validation.csv"))
+
+
+def validation_row(policy: Path, out: Path, seed: int, episodes: int, targets: str) -> dict[str, Any]:
+    """One policy (a checkpoint or a run folder) evaluated into ``out`` (reused when it is there): the targets
+    it misses, its falls, its mean waveform RMS and :func:`gait_along_training`."""
+    from planargait.pipelines.evaluation import evaluate
+
+    if not EvaluationLayout(out).is_evaluation():
+        evaluate(policy, out=out, episodes=episodes, seed=seed, figures=False)
+    summary = GaitReport.load(EvaluationLayout(out).gait)  # parsed once for the rank and the names
+    missed, falls, mean_rms = target_rank(summary, TARGET_SETS[targets])
+    return {"targets_missed": missed, "falls": falls, "mean_waveform_rms_deg": round(mean_rms, 2),
+            "missed": " ".join(unmet_targets(summary, TARGET_SETS[targets])), **gait_along_training(summary)}
+
+
+def rank(row: dict[str, Any]) -> tuple:
+    """The order of the choice: fewest targets missed, then fewest falls, then the lowest mean waveform RMS."""
+    return row["targets_missed"], row["falls"], row["mean_waveform_rms_deg"]
+
+
+def _write_table(rows: list[dict[str, Any]], best: dict[str, Any], path: Path) -> tuple[str, Path]:
     buffer = io.StringIO()
     writer = csv.DictWriter(buffer, fieldnames=[*rows[0], "chosen"], lineterminator="\n")
     writer.writeheader()
     writer.writerows({**row, "chosen": row is best} for row in rows)
-    atomic_write_text(folder / "validation.csv", buffer.getvalue())
-    return Validation(rows, best, buffer.getvalue(), folder / "validation.csv")
+    atomic_write_text(path, buffer.getvalue())
+    return buffer.getvalue(), path
+
+
+def choose_among(runs: dict[str, Path], folder: Path, seed: int, episodes: int, targets: str) -> Validation:
+    """Each named run's policy evaluated on the validation seeds (into ``RUN/validation-SEED-EPISODES-final``), and
+    the one that misses the fewest targets chosen, then falls least, then has the lowest mean RMS; of equals, the
+    first; the table is ``FOLDER/alternatives.csv``."""
+    check_validation_settings(seed, episodes, targets, 1)
+    rows = [{"alternative": name, **validation_row(run, run / f"validation-{seed}-{episodes}-final", seed, episodes,
+                                                   targets)} for name, run in runs.items()]
+    best = min(rows, key=rank)
+    return Validation(rows, best, *_write_table(rows, best, folder / "alternatives.csv"))
 
 
 def select_checkpoint(run: Path, validation: Validation, out: Path, into: bool = False) -> int:

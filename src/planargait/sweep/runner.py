@@ -116,11 +116,13 @@ def run_trial(tune_config: dict[str, Any]) -> dict[str, Any]:
 
 
 def _recipe_env_steps(run_dir: Path) -> int:
-    """A recipe's env steps: the sum of its stages' (each one's newest checkpoint)."""
+    """A recipe's env steps: the sum of its stages' (each one's newest checkpoint), and of its alternatives'."""
     from planargait.layout import checkpoint_step
 
-    stages = [RunDir(stage).checkpoints() for stage in sorted(RunLayout(run_dir).stages.iterdir())]
-    return sum(checkpoint_step(found[-1]) for found in stages if found)
+    layout = RunLayout(run_dir)
+    stages = [RunDir(stage).checkpoints() for stage in sorted(layout.stages.glob("*"))]
+    return (sum(checkpoint_step(found[-1]) for found in stages if found)
+            + sum(_recipe_env_steps(alternative) for alternative in sorted(layout.alternatives.glob("*"))))
 
 
 def connect(address: str | None, cpus: int | None):

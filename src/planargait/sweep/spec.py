@@ -156,7 +156,7 @@ def _recipe_trial(path: Path, settings: dict[str, Any], params: dict[str, Any], 
         recipe = load_recipe(path, items)
     except InputError as error:
         raise InputError(f"{source}: {error}") from None
-    return Trial(trial_id=_trial_id(params), params=params, config=recipe.stages[-1].config, recipe=recipe.plan())
+    return Trial(trial_id=_trial_id(params), params=params, config=recipe.last_config, recipe=recipe.plan())
 
 
 def _conditions(table: dict[str, Any], source: str) -> dict[str, dict[str, Any]]:
