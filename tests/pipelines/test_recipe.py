@@ -141,6 +141,10 @@ def test_a_recipe_of_alternatives_trains_each_and_becomes_a_run_of_the_one_chose
     assert (record / "alternatives" / "a" / "validation.csv").is_file()
     assert not list(record.rglob("*.safetensors"))
     assert train_recipe(load_recipe(tmp_path / "either.toml", ["seed=1"]), out).stages_trained == []
+    (tmp_path / "elsewhere").mkdir()  # the same recipe read through another path (a sweep's) goes on there too
+    moved = load_recipe(tmp_path / "elsewhere" / ".." / "either.toml", values={"seed": 1})
+    assert moved.plan() != load_recipe(tmp_path / "either.toml", ["seed=1"]).plan()
+    assert train_recipe(moved, out).stages_trained == []
 
 
 @pytest.mark.parametrize("text, message", [

@@ -37,11 +37,15 @@ def test_shipped_sweeps_parse_at_both_scales():
     assert len(reinforce.trials) == 10 and reinforce.trials[0].config.reinforce.max_env_steps == 20_000_000
     kinematics = load_sweep("sweeps/matrix_kinematics.toml")
     assert len(kinematics.trials) == 10 and kinematics.records_prefix == "matrix-ppo"
+    def stages(trial):
+        return [stage for inner in trial.recipe["alternatives"].values() for stage in inner["stages"]]
+
     off = [t for t in kinematics.trials if t.params["condition"] == "kinematics_no_planar"]
+    assert all(len(stages(t)) == 4 for t in off)
     assert all(stage["config"]["reward_weights"]["planar"] == 0.0 and stage["config"]["seed"] == t.params["seed"]
-               for t in off for stage in t.recipe["stages"])
+               for t in off for stage in stages(t))
     smoke = load_sweep("sweeps/matrix_kinematics.toml", smoke=True)
-    assert len(smoke.trials) == 2 and all(stage["config"]["steps"] == 1024 for stage in smoke.trials[0].recipe["stages"])
+    assert len(smoke.trials) == 2 and all(stage["config"]["steps"] == 1024 for stage in stages(smoke.trials[0]))
     for name in ("matrix_ppo", "matrix_reinforce", "reinforce_ablation", "matrix_kinematics"):
         assert load_sweep(f"sweeps/{name}.toml").records_prefix  # a smoke run must not write the real records
         assert load_sweep(f"sweeps/{name}.toml", smoke=True).records_prefix is None

@@ -61,7 +61,6 @@ from planargait.learn.config import TrainConfig, apply_overrides, apply_values, 
     load_config_file, read_toml_file
 
 CHOOSE_KEYS = ("seed", "episodes", "targets", "every")
-PLAN_KEYS = ("stages", "choose", "alternatives")  # what must match for a recipe's folder to go on
 
 
 @dataclass
@@ -231,6 +230,13 @@ def recipe_from_plan(plan: dict[str, Any]) -> Recipe:
     return Recipe(stages, choose, plan.get("source", "recipe"), alternatives)
 
 
+def _settings(plan: dict[str, Any]) -> dict[str, Any]:
+    """What must match for a recipe's folder to go on: the stages' settings and the choices, at every level (not
+    the files' paths, which differ between a sweep and the command line)."""
+    return {"stages": plan.get("stages"), "choose": plan.get("choose"),
+            "alternatives": {name: _settings(inner) for name, inner in (plan.get("alternatives") or {}).items()}}
+
+
 def train_recipe(recipe: Recipe, out: str | Path) -> RecipeResult:
     """Train ``recipe`` into ``out``, or go on with it there (the same plan); see the module's docstring."""
     from planargait.learn.runs import RunDir
@@ -241,7 +247,7 @@ def train_recipe(recipe: Recipe, out: str | Path) -> RecipeResult:
     plan = recipe.plan()
     if state_path.is_file():
         state = json.loads(state_path.read_text())
-        if {k: state.get(k) for k in PLAN_KEYS} != {k: plan.get(k) for k in PLAN_KEYS}:
+        if _settings(state) != _settings(plan):
             raise InputError(f"{out} holds another recipe (its {RECIPE_FILE} differs: a stage's settings, the seed or "
                              "the choice); give a new --out, or the same recipe and settings to continue it")
     elif out.exists() and any(out.iterdir()):
