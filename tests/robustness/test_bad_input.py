@@ -43,6 +43,10 @@ CASES = [
     ("train", "unknown name", ["train", "--set", "reinforce.gama=1"], "unknown config key"),
     ("train", "unknown name", ["train", "--set", "env.bogus=1"], "unknown walker setting in --set: 'env.bogus'"),
     ("train", "NaN", ["train", "--set", "reinforce.gamma=nan"], "finite"),
+    ("train", "missing", ["train", "--recipe", "{d}/missing.toml"], "no such recipe file"),
+    ("train", "wrong format", ["train", "--recipe", "{d}/bad.toml"], "not valid TOML"),
+    ("train", "unknown name", ["train", "--recipe", "{d}/unknown_recipe.toml"], "unknown recipe table"),
+    ("train", "out of range", ["train", "--recipe", "{d}/held_out_recipe.toml"], "reaches the held-out seeds"),
     ("train", "mismatched policy and preset", ["train", "--resume", "{d}/run", "--algo", "ppo"], "algo is 'reinforce' in the run"),
     ("evaluate", "missing", ["evaluate", "{d}/missing"], "no such policy file or run folder"),
     ("evaluate", "empty", ["evaluate", "{d}/empty_dir"], "neither a policy.safetensors nor a valid checkpoint"),
@@ -91,6 +95,10 @@ def inputs(tmp_path_factory):
     (d / "unknown_table.toml").write_text("[grids]\nseed = [0]\n")
     (d / "wrong_type.toml").write_text('[grid]\nseed = ["zero"]\n')
     (d / "ok_sweep.toml").write_text('[base]\nalgo = "reinforce"\nepisodes = 1\n[grid]\nseed = [0]\n')
+    (d / "unknown_recipe.toml").write_text('[stages]\nname = "a"\n')
+    (d / "ok_config.toml").write_text('algo = "reinforce"\nepisodes = 1\n')
+    (d / "held_out_recipe.toml").write_text('[[stage]]\nname = "a"\nconfig = "ok_config.toml"\n'
+                                            '[choose]\nseed = 1000\nepisodes = 20\n')
     (d / "empty_dir").mkdir()
     (d / "junk.safetensors").write_bytes(b"junk")
     (d / "bad_gait").mkdir()
