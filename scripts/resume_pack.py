@@ -19,6 +19,11 @@ file resumes it (a recorded trial is skipped, a trial folder with a checkpoint c
 A pack holds config.toml, the newest valid checkpoint (safetensors: never code),
 metrics.csv gzipped, starts.json if the run has chosen its start, and note.json (steps, when).
 A run still training its starts (``starts`` > 1) packs each start the same way under starts/.
+
+A recipe's folder (``planargait train --recipe``, a sweep trial of a recipe) packs its recipe.json and each
+stage under stages/ (and each alternative under alternatives/) the same way; a finished stage keeps its
+policy.safetensors, which the next stage starts from, and every checkpoint, which the recipe's choice reads.
+The same command (or sweep) then goes on with it where it was unpacked.
 """
 
 from __future__ import annotations
@@ -31,8 +36,8 @@ import time
 from pathlib import Path
 
 from planargait.errors import InputError
-from planargait.layout import (CHECKPOINTS_DIR, CONFIG_FILE, METRICS_FILE, STARTS_DIR, STARTS_FILE,
-                               checkpoint_step)
+from planargait.layout import (ALTERNATIVES_DIR, CHECKPOINTS_DIR, CONFIG_FILE, METRICS_FILE, POLICY_FILE,
+                               RECIPE_FILE, STAGES_DIR, STARTS_DIR, STARTS_FILE, checkpoint_step)
 from planargait.learn.runs import RunDir
 
 PACKS = Path(__file__).resolve().parent.parent / "results" / "resume"
@@ -42,6 +47,8 @@ PACKED_METRICS = "metrics.csv.gz"
 def pack(run: Path, name: str | None = None) -> Path:
     """Pack ``run`` under ``results/resume/NAME``; a run still training its starts (``starts`` > 1, no
     checkpoint of its own yet) packs each start's folder, which its resume goes on from."""
+    if (run / RECIPE_FILE).is_file():
+        return _pack_recipe(run, name)
     checkpoint, started = _newest_checkpoint(run), _started(run)
     if checkpoint is None and not started:
         raise InputError(f"{run}: no valid checkpoint to pack; train it until it writes one, or pack another run")
@@ -62,9 +69,74 @@ def pack(run: Path, name: str | None = None) -> Path:
     return target
 
 
+def _pack_recipe(run: Path, name: str | None) -> Path:
+    target = PACKS / (name or run.name)
+    if target.exists():
+        shutil.rmtree(target)
+    steps = _copy_recipe(run, target)
+    if not any(steps.values()):
+        shutil.rmtree(target)
+        raise InputError(f"{run}: no stage of this recipe has a valid checkpoint yet; train it until one does")
+    (target / "note.json").write_text(json.dumps({"run": run.name, "packed": time.strftime("%Y-%m-%d %H:%M:%S"),
+                                                  "stages": steps}, indent=2) + "\n")
+    return target
+
+
+def _copy_recipe(recipe: Path, target: Path, prefix: str = "") -> dict[str, int]:
+    """``recipe``'s plan and stages (and alternatives) into ``target``; each stage's packed env steps."""
+    target.mkdir(parents=True)
+    shutil.copyfile(recipe / RECIPE_FILE, target / RECIPE_FILE)
+    finished = json.loads((recipe / RECIPE_FILE).read_text()).get("finished_stages", [])
+    steps = {}
+    for stage in sorted(p for p in (recipe / STAGES_DIR).glob("*") if (p / CONFIG_FILE).is_file()):
+        packed = target / STAGES_DIR / stage.name
+        if stage.name in finished:
+            _copy_run(stage, packed, None)
+            for checkpoint in RunDir(stage).checkpoints():
+                shutil.copyfile(checkpoint, packed / CHECKPOINTS_DIR / checkpoint.name)
+            shutil.copyfile(stage / POLICY_FILE, packed / POLICY_FILE)
+        else:
+            checkpoint = _newest_checkpoint(stage)
+            _copy_run(stage, packed, checkpoint)
+            for start in _started(stage):
+                _copy_run(start, packed / STARTS_DIR / start.name, _newest_checkpoint(start))
+        found = _newest_checkpoint(packed)
+        steps[f"{prefix}{stage.name}"] = 0 if found is None else checkpoint_step(found)
+    for alternative in sorted(p for p in (recipe / ALTERNATIVES_DIR).glob("*") if (p / RECIPE_FILE).is_file()):
+        steps.update(_copy_recipe(alternative, target / ALTERNATIVES_DIR / alternative.name, f"{alternative.name}/"))
+        for path in alternative.iterdir():  # a finished alternative is a run of its choice: its files come too
+            if path.is_file() and path.name not in (RECIPE_FILE, METRICS_FILE):
+                shutil.copyfile(path, target / ALTERNATIVES_DIR / alternative.name / path.name)
+        if (alternative / METRICS_FILE).is_file() and (alternative / CONFIG_FILE).is_file():
+            _gzip(alternative / METRICS_FILE, target / ALTERNATIVES_DIR / alternative.name / PACKED_METRICS)
+    return steps
+
+
+def _restore_recipe(source: Path, target: Path) -> None:
+    target.mkdir(parents=True)
+    for path in source.iterdir():
+        if path.is_file() and path.name not in ("note.json", PACKED_METRICS):
+            shutil.copyfile(path, target / path.name)
+    if (source / PACKED_METRICS).is_file():
+        _gunzip(source / PACKED_METRICS, target / METRICS_FILE)
+    for stage in sorted((source / STAGES_DIR).glob("*")):
+        _restore_run(stage, target / STAGES_DIR / stage.name)
+        if (stage / POLICY_FILE).is_file():
+            shutil.copyfile(stage / POLICY_FILE, target / STAGES_DIR / stage.name / POLICY_FILE)
+        for start in sorted((stage / STARTS_DIR).glob("*")):
+            _restore_run(start, target / STAGES_DIR / stage.name / STARTS_DIR / start.name)
+    for alternative in sorted((source / ALTERNATIVES_DIR).glob("*")):
+        _restore_recipe(alternative, target / ALTERNATIVES_DIR / alternative.name)
+
+
 def unpack(name: str, runs: Path) -> Path:
     source = PACKS / name
     target = runs / name
+    if (source / RECIPE_FILE).is_file():
+        if target.exists():
+            raise InputError(f"{target} exists; resume it as it is, or move it away first")
+        _restore_recipe(source, target)
+        return target
     if not (source / CONFIG_FILE).is_file():
         raise InputError(f"no pack {name!r} in {PACKS}; name one of its folders (ls {PACKS})")
     if target.exists():
@@ -95,8 +167,17 @@ def _copy_run(run: Path, target: Path, checkpoint: Path | None) -> None:
     if (run / STARTS_FILE).is_file():
         shutil.copyfile(run / STARTS_FILE, target / STARTS_FILE)
     if (run / METRICS_FILE).is_file():
-        with open(run / METRICS_FILE, "rb") as source, gzip.open(target / PACKED_METRICS, "wb", compresslevel=9) as out:
-            shutil.copyfileobj(source, out)
+        _gzip(run / METRICS_FILE, target / PACKED_METRICS)
+
+
+def _gzip(source: Path, target: Path) -> None:
+    with open(source, "rb") as plain, gzip.open(target, "wb", compresslevel=9) as out:
+        shutil.copyfileobj(plain, out)
+
+
+def _gunzip(source: Path, target: Path) -> None:
+    with gzip.open(source, "rb") as packed, open(target, "wb") as out:
+        shutil.copyfileobj(packed, out)
 
 
 def _restore_run(source: Path, target: Path) -> None:
@@ -107,8 +188,7 @@ def _restore_run(source: Path, target: Path) -> None:
     if (source / STARTS_FILE).is_file():
         shutil.copyfile(source / STARTS_FILE, target / STARTS_FILE)
     if (source / PACKED_METRICS).is_file():
-        with gzip.open(source / PACKED_METRICS, "rb") as packed, open(target / METRICS_FILE, "wb") as out:
-            shutil.copyfileobj(packed, out)
+        _gunzip(source / PACKED_METRICS, target / METRICS_FILE)
 
 
 def main() -> None:

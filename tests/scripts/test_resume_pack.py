@@ -58,3 +58,41 @@ def test_nothing_to_pack_or_unpack_is_one_line_of_bad_input(tmp_path, load_scrip
     with pytest.raises(InputError, match="no pack 'missing'"):
         script.unpack("missing", tmp_path)
     assert not script.PACKS.exists()
+
+
+def test_a_recipe_of_alternatives_stopped_in_a_stage_packs_and_goes_on_elsewhere_as_where_it_stopped(
+        tmp_path, load_script, tiny_recipe):
+    from planargait.learn.config import load_config_file
+    from planargait.pipelines.recipe import load_recipe, train_recipe
+
+    script = load_script("resume_pack")
+    script.PACKS = tmp_path / "resume"
+    for name in ("a", "b"):
+        (tmp_path / name).mkdir()
+        tiny_recipe(tmp_path / name, choose=tiny_recipe.choice if name == "a" else "")
+    (tmp_path / "either.toml").write_text('[[alternative]]\nname = "a"\nrecipe = "a/recipe.toml"\n[[alternative]]\n'
+                                          'name = "b"\nrecipe = "b/recipe.toml"\n[choose]\nseed = 500\nepisodes = 1\n')
+    recipe = load_recipe(tmp_path / "either.toml")
+    out = tmp_path / "sweeps" / "k" / "trials" / "t"
+    # alternative a finished; b stopped at 128 of its first stage's 256 steps
+    (out / "alternatives").mkdir(parents=True)
+    (out / "recipe.json").write_text(json.dumps({**recipe.plan(), "finished_stages": []}))
+    train_recipe(recipe.alternatives["a"], out / "alternatives" / "a")
+    b = out / "alternatives" / "b"
+    (b / "stages").mkdir(parents=True)
+    (b / "recipe.json").write_text(json.dumps({**recipe.alternatives["b"].plan(), "finished_stages": []}))
+    stopped = load_config_file(tmp_path / "b" / "first.toml")
+    stopped.steps = 128
+    train(stopped, out=b / "stages" / "first")
+    packed = script.pack(out, "k/trials/t")
+    assert json.loads((packed / "note.json").read_text())["stages"] == {"a/first": 256, "a/second": 256,
+                                                                        "b/first": 128}
+    finished_second = packed / "alternatives" / "a" / "stages" / "second"
+    assert len(list((finished_second / "checkpoints").iterdir())) == len(RunDir(out / "alternatives" / "a" / "stages" / "second").checkpoints())
+    moved = script.unpack("k/trials/t", tmp_path / "elsewhere")
+    assert moved == tmp_path / "elsewhere" / "k" / "trials" / "t"
+    went_on = train_recipe(recipe, moved)
+    stayed = train_recipe(recipe, out)
+    assert went_on.finished and went_on.stages_trained == stayed.stages_trained == ["b/first", "b/second"]
+    assert (moved / "alternatives.csv").read_text() == (out / "alternatives.csv").read_text()
+    assert (moved / "policy.safetensors").read_bytes() == (out / "policy.safetensors").read_bytes()
