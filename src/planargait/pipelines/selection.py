@@ -74,8 +74,6 @@ def validate_checkpoints(run: Path, seed: int = 100, episodes: int = 10, targets
     checkpoints = checkpoints[::-1][::every][::-1]
     from rich.progress import track
 
-    from planargait.pipelines.evaluation import evaluate
-
     folder = run / f"validation-{seed}-{episodes}"
     rows = [{"env_steps": checkpoint_step(checkpoint), "checkpoint": checkpoint.name,
              **validation_row(checkpoint, folder / checkpoint.stem, seed, episodes, targets)}
