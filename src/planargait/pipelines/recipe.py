@@ -144,13 +144,7 @@ def recipe_from_dict(data: dict[str, Any], folder: Path, source: str, overrides:
     stages = []
     for number, table in enumerate(tables, start=1):
         where = f"{source}: stage {number}"
-        if not isinstance(table, dict) or set(table) != {"name", "config"}:
-            raise InputError(f"{where} must have exactly a name and a config (a --config file), "
-                             f"got {sorted(table) if isinstance(table, dict) else table!r}")
-        name, config_file = table["name"], table["config"]
-        _check_name(name, where, {s.name for s in stages})
-        if not isinstance(config_file, str):
-            raise InputError(f"{where}: config must be a file name, got {config_file!r}")
+        name, config_file = _named_file(table, "config", "a --config file", where, {s.name for s in stages})
         config = load_config_file(folder / config_file)
         apply_values(config, values, "the command line")
         config = apply_overrides(config, overrides)
@@ -173,13 +167,7 @@ def _alternatives(data: dict[str, Any], folder: Path, source: str, overrides: li
     alternatives: dict[str, Recipe] = {}
     for number, table in enumerate(tables, start=1):
         where = f"{source}: alternative {number}"
-        if not isinstance(table, dict) or set(table) != {"name", "recipe"}:
-            raise InputError(f"{where} must have exactly a name and a recipe (a recipe file of stages), "
-                             f"got {sorted(table) if isinstance(table, dict) else table!r}")
-        name, path = table["name"], table["recipe"]
-        _check_name(name, where, alternatives)
-        if not isinstance(path, str):
-            raise InputError(f"{where}: recipe must be a file name, got {path!r}")
+        name, path = _named_file(table, "recipe", "a recipe file of stages", where, alternatives)
         path = folder / path
         inner = read_toml_file(path, "recipe", f" (named by {source})")
         alternatives[name] = recipe_from_dict(inner, path.parent, str(path), overrides, values, nested=True)
@@ -189,11 +177,19 @@ def _alternatives(data: dict[str, Any], folder: Path, source: str, overrides: li
     return Recipe([], choose, source, alternatives)
 
 
-def _check_name(name: Any, where: str, taken) -> None:
+def _named_file(table: Any, key: str, kind: str, where: str, taken) -> tuple[str, str]:
+    """A ``[[stage]]`` or ``[[alternative]]`` table's name (new among ``taken``) and file (under ``key``)."""
+    if not isinstance(table, dict) or set(table) != {"name", key}:
+        raise InputError(f"{where} must have exactly a name and a {key} ({kind}), "
+                         f"got {sorted(table) if isinstance(table, dict) else table!r}")
+    name, path = table["name"], table[key]
     if not isinstance(name, str) or not name or not name.replace("_", "").replace("-", "").replace(".", "").isalnum():
         raise InputError(f"{where}: name {name!r} must be letters, digits, ., - and _")
     if name in taken:
         raise InputError(f"{where}: the name {name!r} is taken; give each its own name")
+    if not isinstance(path, str):
+        raise InputError(f"{where}: {key} must be a file name, got {path!r}")
+    return name, path
 
 
 def _choice(data: dict[str, Any], source: str) -> Choice | None:
