@@ -22,7 +22,9 @@ A run still training its starts (``starts`` > 1) packs each start the same way u
 
 A recipe's folder (``planargait train --recipe``, a sweep trial of a recipe) packs its recipe.json and each
 stage under stages/ (and each alternative under alternatives/) the same way; a finished stage keeps its
-policy.safetensors, which the next stage starts from, and every checkpoint, which the recipe's choice reads.
+policy.safetensors, which the next stage starts from, and the last finished one every checkpoint, which the
+recipe's choice reads; a finished recipe (an alternative that is a run of its choice) keeps its own files and
+only the config, metrics and starts of its stages.
 The same command (or sweep) then goes on with it where it was unpacked.
 """
 
@@ -87,12 +89,17 @@ def _copy_recipe(recipe: Path, target: Path, prefix: str = "") -> dict[str, int]
     target.mkdir(parents=True)
     shutil.copyfile(recipe / RECIPE_FILE, target / RECIPE_FILE)
     finished = json.loads((recipe / RECIPE_FILE).read_text()).get("finished_stages", [])
+    done = (recipe / CONFIG_FILE).is_file()  # a finished recipe is a run of its choice: its stages are history
+    stages = sorted(p for p in (recipe / STAGES_DIR).glob("*") if (p / CONFIG_FILE).is_file())
     steps = {}
-    for stage in sorted(p for p in (recipe / STAGES_DIR).glob("*") if (p / CONFIG_FILE).is_file()):
+    for stage in stages:
         packed = target / STAGES_DIR / stage.name
-        if stage.name in finished:
+        if done:
             _copy_run(stage, packed, None)
-            for checkpoint in RunDir(stage).checkpoints():
+        elif stage.name in finished:  # the next stage starts from its policy; the choice reads the last one's
+            kept = RunDir(stage).checkpoints() if stage.name == finished[-1] else [_newest_checkpoint(stage)]
+            _copy_run(stage, packed, None)
+            for checkpoint in kept:
                 shutil.copyfile(checkpoint, packed / CHECKPOINTS_DIR / checkpoint.name)
             shutil.copyfile(stage / POLICY_FILE, packed / POLICY_FILE)
         else:
@@ -100,7 +107,7 @@ def _copy_recipe(recipe: Path, target: Path, prefix: str = "") -> dict[str, int]
             _copy_run(stage, packed, checkpoint)
             for start in _started(stage):
                 _copy_run(start, packed / STARTS_DIR / start.name, _newest_checkpoint(start))
-        found = _newest_checkpoint(packed)
+        found = _newest_checkpoint(stage if done else packed)
         steps[f"{prefix}{stage.name}"] = 0 if found is None else checkpoint_step(found)
     for alternative in sorted(p for p in (recipe / ALTERNATIVES_DIR).glob("*") if (p / RECIPE_FILE).is_file()):
         steps.update(_copy_recipe(alternative, target / ALTERNATIVES_DIR / alternative.name, f"{alternative.name}/"))

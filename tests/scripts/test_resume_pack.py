@@ -87,8 +87,9 @@ def test_a_recipe_of_alternatives_stopped_in_a_stage_packs_and_goes_on_elsewhere
     packed = script.pack(out, "k/trials/t")
     assert json.loads((packed / "note.json").read_text())["stages"] == {"a/first": 256, "a/second": 256,
                                                                         "b/first": 128}
-    finished_second = packed / "alternatives" / "a" / "stages" / "second"
-    assert len(list((finished_second / "checkpoints").iterdir())) == len(RunDir(out / "alternatives" / "a" / "stages" / "second").checkpoints())
+    finished = packed / "alternatives" / "a"  # a run of its choice: its policy, its stages' history only
+    assert (finished / "policy.safetensors").is_file() and (finished / "validation.csv").is_file()
+    assert not list((finished / "stages").rglob("*.safetensors"))
     moved = script.unpack("k/trials/t", tmp_path / "elsewhere")
     assert moved == tmp_path / "elsewhere" / "k" / "trials" / "t"
     went_on = train_recipe(recipe, moved)
