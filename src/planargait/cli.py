@@ -235,7 +235,7 @@ def _train_recipe(path: Path, out: Path | None, values: dict, overrides: list[st
     out = out or Path("runs") / f"{path.stem}-s{plan.last_config.seed}-{time.strftime('%Y%m%d-%H%M%S')}"
     result = train_recipe(plan, out)
     if result.finished:
-        console.print(f"recipe {path} finished; run folder {result.run} (its stages in {result.run / 'stages'})")
+        console.print(f"recipe {path} finished; run folder {result.run} (its stages under it)")
     else:
         console.print(f"stopped by {result.stopped_by} in stage {result.stages_trained[-1]}; checkpoint written. "
                       f"Continue with the same command (--out {result.run})")
