@@ -25,6 +25,8 @@ SCRIPTS = Path(__file__).resolve().parents[2] / "scripts"
     ("start_gate.py", ["{missing}", "ckpt_000000000100.safetensors"], "no such checkpoint"),
     ("start_gate.py", ["{missing}", "policy.safetensors"], "no such checkpoint"),
     ("start_gate.py", ["{missing}", "ckpt_000000000100.safetensors", "--seed", "1000"], "reaches the held-out seeds"),
+    ("swing_timing.py", ["--match", "("], "is not a regular expression"),
+    ("swing_timing.py", ["--match", "no-such-record-test"], "walkers match"),
     ("select_checkpoint.py", ["{missing}", "{missing}/ckpt.safetensors", "{tmp}/out"], "cannot be read"),
 ])
 def test_a_script_given_a_missing_input_says_so_in_one_line(tmp_path, script, args, message, capsys, monkeypatch):
