@@ -26,9 +26,11 @@ from pathlib import Path
 import numpy as np
 
 from planargait.errors import InputError
+from planargait.evaluate.records import HELD_OUT_SEEDS
 from planargait.evaluate.targets import HUMAN_KINEMATICS_TARGETS, unmet_targets
 from planargait.gait.reference import human_kinematic_reference
 from planargait.gait.report import GaitReport
+from planargait.learn.rollout import thigh_at_60pct_deg
 
 RECORDS = Path(__file__).resolve().parent.parent / "results" / "records"
 LEGS = ("left", "right")
@@ -37,7 +39,7 @@ MEASURES = ("thigh_min_deg", "thigh_min_pct", "hip_range_deg", "knee_loading_deg
 
 
 def _row(name: str, data: dict) -> dict | None:
-    if data.get("preset") != "humanlike" or data.get("seeds", [None])[0] != 1000:
+    if data.get("preset") != "humanlike" or data.get("seeds", [None])[0] != HELD_OUT_SEEDS[0]:
         return None
     report = GaitReport.from_dict(data)
     legs = [report.legs[leg] for leg in LEGS]
@@ -47,9 +49,10 @@ def _row(name: str, data: dict) -> dict | None:
             and 95 <= report.cadence_spm <= 125):
         return None
     thigh = np.mean([leg.waveform_deg["thigh"] for leg in legs], axis=0)
+    missed = unmet_targets(report, HUMAN_KINEMATICS_TARGETS)
     return {
         "record": name,
-        "thigh_at_60pct_deg": float(thigh[60]),
+        "thigh_at_60pct_deg": thigh_at_60pct_deg([report]),
         "thigh_min_deg": float(thigh.min()),
         "thigh_min_pct": int(np.argmin(thigh)),
         "hip_range_deg": float(np.mean([leg.hip_range_deg for leg in legs])),
@@ -57,8 +60,8 @@ def _row(name: str, data: dict) -> dict | None:
         "ankle_toe_off_deg": float(np.mean([leg.ankle_toe_off_deg for leg in legs])),
         "duty_factor": report.duty_factor,
         "speed_mps": report.speed_mps,
-        "meets_every_target": not unmet_targets(report, HUMAN_KINEMATICS_TARGETS),
-        "misses_thigh_waveform": "thigh_waveform" in unmet_targets(report, HUMAN_KINEMATICS_TARGETS),
+        "meets_every_target": not missed,
+        "misses_thigh_waveform": "thigh_waveform" in missed,
     }
 
 
