@@ -19,17 +19,20 @@ from __future__ import annotations
 
 import argparse
 import csv
+import io
 import json
 import re
 from pathlib import Path
 
 import numpy as np
 
+from planargait.atomic import atomic_write_text
 from planargait.errors import InputError
 from planargait.evaluate.records import HELD_OUT_SEEDS
 from planargait.evaluate.targets import HUMAN_KINEMATICS_TARGETS, unmet_targets
 from planargait.gait.reference import human_kinematic_reference
 from planargait.gait.report import GaitReport
+from planargait.layout import RunLayout
 from planargait.learn.rollout import thigh_at_60pct_deg
 
 RECORDS = Path(__file__).resolve().parent.parent / "results" / "records"
@@ -67,16 +70,16 @@ def _row(name: str, data: dict) -> dict | None:
 
 def walkers(match: str = "") -> list[dict]:
     rows, seen = [], set()
-    for path in sorted(RECORDS.glob("*/evaluation/gait.json")):
-        if not re.search(match, path.parent.parent.name):
+    for folder in sorted(RECORDS.iterdir()):
+        gait = RunLayout(folder).evaluation.gait
+        if not re.search(match, folder.name) or not gait.is_file():
             continue
-        text = path.read_text()
-        data = json.loads(text)
+        data = json.loads(gait.read_text())
         fingerprint = json.dumps({k: v for k, v in data.items() if k not in ("source", "policy")}, sort_keys=True)
         if fingerprint in seen:
             continue
         seen.add(fingerprint)
-        row = _row(path.parent.parent.name, data)
+        row = _row(folder.name, data)
         if row is not None:
             rows.append(row)
     return rows
@@ -118,11 +121,12 @@ def main() -> None:
         print(f"{key}, {r:+.2f}, {_span([w[key] for w in within], digits)}, {_span([w[key] for w in off], digits)}, "
               f"{human_value}")
     if args.csv is not None:
+        table = io.StringIO()
+        writer = csv.DictWriter(table, fieldnames=list(rows[0]), lineterminator="\n")
+        writer.writeheader()
+        writer.writerows({k: round(v, 3) if isinstance(v, float) else v for k, v in r.items()} for r in rows)
         args.csv.parent.mkdir(parents=True, exist_ok=True)
-        with args.csv.open("w", newline="") as handle:
-            writer = csv.DictWriter(handle, fieldnames=list(rows[0]), lineterminator="\n")
-            writer.writeheader()
-            writer.writerows({k: round(v, 3) if isinstance(v, float) else v for k, v in r.items()} for r in rows)
+        atomic_write_text(args.csv, table.getvalue())
 
 
 if __name__ == "__main__":
